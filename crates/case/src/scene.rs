@@ -1,0 +1,560 @@
+//! The scene schema: what a user writes in `scene.toml`.
+//!
+//! Every struct denies unknown keys. Every field has a default unless the
+//! doc says "required". The reference page `docs/scene.md` documents each
+//! field once; keep the two in step (a test checks that every field named
+//! here appears there).
+//!
+//! Frame: the tank frame. Analytic tanks are centred on the origin,
+//! horizontal cylinders lie along `x`, `z` is up. Motion rotates and
+//! translates the tank frame relative to the world; at `t = 0` the two
+//! coincide.
+
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// A whole scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Short name, used for run folders and plot titles.
+    #[serde(default = "default_name")]
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// The tank (required).
+    pub tank: Tank,
+    /// The liquid fill (required).
+    pub fill: Fill,
+    /// Particle spacing.
+    #[serde(default)]
+    pub resolution: Resolution,
+    /// Liquid properties.
+    #[serde(default)]
+    pub fluid: Fluid,
+    /// Gravity in the world frame (m/s^2).
+    #[serde(default = "default_gravity")]
+    pub gravity: [f64; 3],
+    /// Switches and constants of the SPH scheme.
+    #[serde(default)]
+    pub physics: Physics,
+    /// Prescribed tank motion; none by default (still tank).
+    #[serde(default)]
+    pub motion: Motion,
+    /// What is written, and how often.
+    #[serde(default)]
+    pub output: Output,
+    /// Run length and time stepping.
+    #[serde(default)]
+    pub time: Time,
+    /// Stability guards.
+    #[serde(default)]
+    pub guards: Guards,
+}
+
+fn default_name() -> String {
+    "slosh".into()
+}
+fn default_gravity() -> [f64; 3] {
+    [0.0, 0.0, -9.81]
+}
+
+/// The tank: an analytic shape or a mesh file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Tank {
+    /// A cylinder with heads. `length` is the straight shell (tangent line
+    /// to tangent line); heads add to it.
+    Cylinder {
+        radius: f64,
+        length: f64,
+        /// `x` (horizontal, the default) or `z` (vertical).
+        #[serde(default)]
+        axis: Axis,
+        #[serde(default)]
+        heads: Heads,
+        /// Crown radius of torispherical heads (default: the diameter).
+        #[serde(default)]
+        crown_radius: Option<f64>,
+        /// Knuckle radius of torispherical heads (default: 10 % of the diameter).
+        #[serde(default)]
+        knuckle_radius: Option<f64>,
+        /// Internal baffles.
+        #[serde(default)]
+        baffles: Vec<Baffle>,
+    },
+    /// A box `size[0] x size[1] x size[2]` centred on the origin.
+    Box {
+        size: [f64; 3],
+        #[serde(default)]
+        baffles: Vec<Baffle>,
+    },
+    /// A sphere centred on the origin.
+    Sphere { radius: f64 },
+    /// A closed triangle mesh from a file (STL, OBJ, gmsh MSH).
+    Mesh {
+        path: PathBuf,
+        #[serde(default)]
+        units: LengthUnit,
+        /// Applied after unit conversion: scale, then rotate (degrees about
+        /// x, then y, then z), then translate (m).
+        #[serde(default)]
+        transform: Transform,
+        /// Re-orient triangles so normals point out of the fluid.
+        #[serde(default = "yes")]
+        orient: bool,
+        /// Vertex welding tolerance, relative to the bounding-box diagonal.
+        #[serde(default = "default_weld")]
+        weld_tolerance: f64,
+    },
+}
+
+fn yes() -> bool {
+    true
+}
+fn default_weld() -> f64 {
+    1e-9
+}
+
+/// Cylinder axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Axis {
+    #[default]
+    X,
+    Z,
+}
+
+/// Cylinder heads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Heads {
+    #[default]
+    Flat,
+    Hemispherical,
+    /// 2:1 semi-ellipsoidal (depth = radius / 2).
+    Ellipsoidal,
+    /// Crown and knuckle radii from the tank's fields.
+    Torispherical,
+}
+
+/// A flat baffle plate perpendicular to the tank's axis (`x` for boxes and
+/// horizontal cylinders), optionally with a central circular hole.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Baffle {
+    /// Axial position of the plate (m).
+    pub position: f64,
+    /// Radius of the central hole (m); 0 for none.
+    #[serde(default)]
+    pub hole_radius: f64,
+}
+
+/// Length unit of a mesh file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LengthUnit {
+    #[default]
+    M,
+    Cm,
+    Mm,
+    In,
+}
+
+/// An affine transform of a mesh.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Transform {
+    #[serde(default = "one")]
+    pub scale: f64,
+    #[serde(default)]
+    pub rotate_deg: [f64; 3],
+    #[serde(default)]
+    pub translate: [f64; 3],
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Transform {
+            scale: 1.0,
+            rotate_deg: [0.0; 3],
+            translate: [0.0; 3],
+        }
+    }
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// The fill: exactly one of `level` and `fraction`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fill {
+    /// Height `z` of the free surface in the tank frame (m).
+    #[serde(default)]
+    pub level: Option<f64>,
+    /// Liquid volume over tank volume, in (0, 1).
+    #[serde(default)]
+    pub fraction: Option<f64>,
+}
+
+/// Particle spacing: exactly one of `dr` and `particles_across_depth`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Resolution {
+    /// Initial particle spacing (m).
+    #[serde(default)]
+    pub dr: Option<f64>,
+    /// Number of particles across the liquid depth at the tank's centre
+    /// (`dr = depth / n`, depth measured vertically from the lowest wall
+    /// point below the tank centre to the fill level).
+    #[serde(default)]
+    pub particles_across_depth: Option<f64>,
+    /// Smoothing length over spacing, `h / dr`.
+    #[serde(default = "default_h_over_dr")]
+    pub h_over_dr: f64,
+    /// Largest boundary-element edge, as a multiple of `dr`.
+    #[serde(default = "one")]
+    pub element_size: f64,
+    /// Refuse cases whose estimated memory exceeds this many MiB.
+    #[serde(default = "default_memory_mib")]
+    pub memory_budget_mib: f64,
+}
+
+fn default_h_over_dr() -> f64 {
+    2.0
+}
+fn default_memory_mib() -> f64 {
+    8192.0
+}
+
+impl Default for Resolution {
+    fn default() -> Self {
+        Resolution {
+            dr: None,
+            particles_across_depth: Some(15.0),
+            h_over_dr: 2.0,
+            element_size: 1.0,
+            memory_budget_mib: default_memory_mib(),
+        }
+    }
+}
+
+/// Liquid properties.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fluid {
+    /// Reference density (kg/m^3).
+    #[serde(default = "default_rho0")]
+    pub rho0: f64,
+    /// Dynamic viscosity (Pa s).
+    #[serde(default = "default_mu")]
+    pub viscosity: f64,
+    /// Surface tension coefficient (N/m); 0 switches the term off.
+    #[serde(default)]
+    pub surface_tension: f64,
+    /// Sound speed (m/s); default `10 max(u_max, sqrt(|g| H))`.
+    #[serde(default)]
+    pub sound_speed: Option<f64>,
+    /// Expected maximum flow speed (m/s), used for the default sound speed.
+    #[serde(default)]
+    pub u_max: Option<f64>,
+    /// Background pressure `p0` of the equation of state (Pa).
+    #[serde(default)]
+    pub background_pressure: f64,
+}
+
+fn default_rho0() -> f64 {
+    1000.0
+}
+fn default_mu() -> f64 {
+    1.0e-3
+}
+
+impl Default for Fluid {
+    fn default() -> Self {
+        Fluid {
+            rho0: 1000.0,
+            viscosity: 1.0e-3,
+            surface_tension: 0.0,
+            sound_speed: None,
+            u_max: None,
+            background_pressure: 0.0,
+        }
+    }
+}
+
+/// Diffusive term of the continuity equation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Diffusion {
+    /// Full renormalised form (Antuono et al. 2012).
+    #[default]
+    Full,
+    /// Molteni-Colagrossi form (no renormalised gradient).
+    Simple,
+    /// No diffusive term.
+    None,
+}
+
+/// Wall condition.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WallSlip {
+    #[default]
+    FreeSlip,
+    NoSlip,
+}
+
+/// Whether free-surface detection runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Switch {
+    /// On when something needs it (shifting, surface tension, an output).
+    #[default]
+    Auto,
+    On,
+    Off,
+}
+
+/// Switches and constants of the scheme.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Physics {
+    #[serde(default)]
+    pub diffusion: Diffusion,
+    /// δ of the diffusive term.
+    #[serde(default = "default_delta")]
+    pub delta: f64,
+    /// Artificial viscosity α; the viscosity used is
+    /// `max(mu, alpha rho0 h c0 / 10)`.
+    #[serde(default = "default_alpha")]
+    pub alpha: f64,
+    /// Particle shifting (Sun et al. 2019).
+    #[serde(default = "yes")]
+    pub shifting: bool,
+    /// Free-surface detection.
+    #[serde(default)]
+    pub free_surface: Switch,
+    #[serde(default)]
+    pub wall: WallSlip,
+    /// Remove the approaching normal velocity of particles about to cross a wall.
+    #[serde(default = "yes")]
+    pub penetration_guard: bool,
+}
+
+fn default_delta() -> f64 {
+    0.1
+}
+fn default_alpha() -> f64 {
+    0.01
+}
+
+impl Default for Physics {
+    fn default() -> Self {
+        Physics {
+            diffusion: Diffusion::Full,
+            delta: 0.1,
+            alpha: 0.01,
+            shifting: true,
+            free_surface: Switch::Auto,
+            wall: WallSlip::FreeSlip,
+            penetration_guard: true,
+        }
+    }
+}
+
+/// Prescribed motion of the tank. Rotation and translation may be combined;
+/// a table replaces both.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Motion {
+    /// Point the rotation axis passes through, and about which moments are
+    /// reported (tank frame, m).
+    #[serde(default)]
+    pub pivot: [f64; 3],
+    #[serde(default)]
+    pub rotation: Option<Rotation>,
+    #[serde(default)]
+    pub translation: Option<Translation>,
+    #[serde(default)]
+    pub table: Option<MotionTable>,
+}
+
+/// `theta(t) = A ramp(t) sin(2 pi f (t - t0) + phase)` for `t > t0`, 0 before.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rotation {
+    /// Rotation axis (normalised on use).
+    #[serde(default = "default_axis_y")]
+    pub axis: [f64; 3],
+    /// Amplitude `A` (degrees).
+    pub amplitude_deg: f64,
+    /// Frequency `f` (Hz).
+    pub frequency: f64,
+    /// Static start `t0` (s).
+    #[serde(default)]
+    pub start: f64,
+    /// Amplitude ramp length in periods (smooth, from 0 to 1).
+    #[serde(default)]
+    pub ramp_periods: f64,
+    /// Phase (degrees).
+    #[serde(default)]
+    pub phase_deg: f64,
+}
+
+fn default_axis_y() -> [f64; 3] {
+    [0.0, 1.0, 0.0]
+}
+
+/// `x(t) = a ramp(t) sin(2 pi f (t - t0) + phase)` for `t > t0`, per component.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Translation {
+    /// Displacement amplitude per world axis (m).
+    pub amplitude: [f64; 3],
+    /// Frequency (Hz).
+    pub frequency: f64,
+    #[serde(default)]
+    pub start: f64,
+    #[serde(default)]
+    pub ramp_periods: f64,
+    #[serde(default)]
+    pub phase_deg: f64,
+}
+
+/// A 6-DOF motion table: CSV with a header and columns
+/// `t, roll_deg, pitch_deg, yaw_deg, x, y, z` (rotations about x, y, z,
+/// applied as R = Rz(yaw) Ry(pitch) Rx(roll) about the pivot),
+/// interpolated with cubic splines.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionTable {
+    pub path: PathBuf,
+}
+
+/// Outputs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// Time-series sampling interval (s).
+    #[serde(default = "default_ts_interval")]
+    pub timeseries_interval: f64,
+    /// Snapshot interval (s); none when absent.
+    #[serde(default)]
+    pub snapshot_interval: Option<f64>,
+    /// Particle fields in snapshots: any of `velocity`, `pressure`,
+    /// `density`, `mass`, `free_surface`, `normal`, `shifting`.
+    #[serde(default = "default_fields")]
+    pub fields: Vec<String>,
+    /// Forces and moments on the tank.
+    #[serde(default = "yes")]
+    pub loads: bool,
+    /// Kinetic and potential energy of the fluid.
+    #[serde(default = "yes")]
+    pub energies: bool,
+    /// Low-pass cut-off of the filtered moment series (Hz).
+    #[serde(default = "default_cutoff")]
+    pub filter_cutoff: f64,
+    /// Wall-clock seconds between checkpoints.
+    #[serde(default = "default_checkpoint")]
+    pub checkpoint_interval: f64,
+}
+
+fn default_ts_interval() -> f64 {
+    0.01
+}
+fn default_fields() -> Vec<String> {
+    vec!["velocity".into(), "pressure".into(), "density".into()]
+}
+fn default_cutoff() -> f64 {
+    15.0
+}
+fn default_checkpoint() -> f64 {
+    300.0
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Output {
+            timeseries_interval: default_ts_interval(),
+            snapshot_interval: None,
+            fields: default_fields(),
+            loads: true,
+            energies: true,
+            filter_cutoff: default_cutoff(),
+            checkpoint_interval: default_checkpoint(),
+        }
+    }
+}
+
+/// Run length and time stepping.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Time {
+    /// End time (s); default: the motion's start, ramp and 20 periods, or
+    /// 1 s without motion.
+    #[serde(default)]
+    pub end: Option<f64>,
+    /// Courant number `C` of `dt = C h / (c0 + U_max)`.
+    #[serde(default = "default_cfl")]
+    pub cfl: f64,
+    /// Fixed time step (s), overriding the adaptive one (for studies).
+    #[serde(default)]
+    pub fixed_dt: Option<f64>,
+    /// Largest time step (s).
+    #[serde(default)]
+    pub max_dt: Option<f64>,
+}
+
+fn default_cfl() -> f64 {
+    0.25
+}
+
+impl Default for Time {
+    fn default() -> Self {
+        Time {
+            end: None,
+            cfl: 0.25,
+            fixed_dt: None,
+            max_dt: None,
+        }
+    }
+}
+
+/// Stability guards: a run stops with status `failed` when one trips.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Guards {
+    /// Largest `|rho - rho0| / rho0`.
+    #[serde(default = "default_max_drho")]
+    pub max_density_deviation: f64,
+    /// Smallest time step (s).
+    #[serde(default = "default_min_dt")]
+    pub min_dt: f64,
+    /// Largest number of fluid neighbours of one particle.
+    #[serde(default = "default_max_neighbours")]
+    pub max_neighbours: usize,
+}
+
+fn default_max_drho() -> f64 {
+    0.05
+}
+fn default_min_dt() -> f64 {
+    1e-8
+}
+fn default_max_neighbours() -> usize {
+    400
+}
+
+impl Default for Guards {
+    fn default() -> Self {
+        Guards {
+            max_density_deviation: 0.05,
+            min_dt: 1e-8,
+            max_neighbours: 400,
+        }
+    }
+}
