@@ -1,0 +1,117 @@
+//! Types shared by the physics (`sim`) and the run driver (`run`).
+//!
+//! Vectors in the tank frame unless a name says `world`.
+
+use serde::{Deserialize, Serialize};
+
+/// Kinematics of the tank frame at one instant, from the motion law.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FrameState {
+    /// Physical time (s).
+    pub t: f64,
+    /// Rotation world-from-tank (row-major 3x3): `x_world = R x_tank + d`.
+    pub rotation: [[f64; 3]; 3],
+    /// Displacement of the pivot in the world frame (m).
+    pub displacement: [f64; 3],
+    /// Angular velocity of the tank, in tank-frame components (rad/s).
+    pub omega: [f64; 3],
+    /// Angular acceleration of the tank, in tank-frame components (rad/s^2).
+    pub alpha: [f64; 3],
+    /// Acceleration of the pivot, in tank-frame components (m/s^2).
+    pub accel: [f64; 3],
+    /// Rotation angle about the motion's axis (rad), for outputs.
+    pub angle: f64,
+}
+
+impl FrameState {
+    /// A tank at rest at time `t`.
+    pub fn at_rest(t: f64) -> Self {
+        FrameState {
+            t,
+            rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            displacement: [0.0; 3],
+            omega: [0.0; 3],
+            alpha: [0.0; 3],
+            accel: [0.0; 3],
+            angle: 0.0,
+        }
+    }
+}
+
+/// Forces and moments on the tank from the fluid, tank frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Loads {
+    /// Force on the tank (N).
+    pub force: [f64; 3],
+    /// Moment on the tank about the pivot (N m).
+    pub moment: [f64; 3],
+}
+
+/// Fluid energies (J).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Energies {
+    /// Kinetic energy relative to the tank frame.
+    pub kinetic: f64,
+    /// Potential energy `-sum m g_world . x_world`, relative to its value at
+    /// the start of the run.
+    pub potential: f64,
+}
+
+/// Counters of guards that act without stopping the run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct GuardCounters {
+    /// Times the penetration guard removed a normal velocity.
+    pub penetration: u64,
+    /// Times a shifting velocity was capped.
+    pub shifting_capped: u64,
+    /// Times a density was clamped (only when clamping is enabled).
+    pub density_clamped: u64,
+}
+
+/// What one step did.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StepInfo {
+    /// Time step taken (s).
+    pub dt: f64,
+    /// Time after the step (s).
+    pub t: f64,
+    /// Fluid-fluid pair interactions evaluated in this step (all passes).
+    pub pairs: u64,
+    /// Largest particle speed after the step (m/s).
+    pub u_max: f64,
+}
+
+/// Why a guard stopped the run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GuardTrip {
+    /// Short name: `non_finite`, `density`, `leak`, `dt_collapse`, `neighbours`.
+    pub guard: String,
+    /// One-line cause, e.g. "density deviation 7.2 % > 5 %".
+    pub cause: String,
+    /// Step number at which it tripped.
+    pub step: u64,
+    /// Time at which it tripped (s).
+    pub t: f64,
+    /// Index of the worst particle (in the case file's order) and its position.
+    pub particle: Option<(usize, [f32; 3])>,
+}
+
+/// Errors of the solver.
+#[derive(Debug, thiserror::Error)]
+pub enum SolverError {
+    /// The case cannot be run (inconsistent arrays, parameters out of range).
+    #[error("invalid case: {0}")]
+    InvalidCase(String),
+    /// The plan misses an input a pass needs.
+    #[error("plan error: {0}")]
+    Plan(String),
+    /// A guard stopped the run.
+    #[error("guard `{}` tripped at step {} (t = {:.6} s): {}", .0.guard, .0.step, .0.t, .0.cause)]
+    Guard(GuardTrip),
+    /// File output failed.
+    #[error("{path}: {msg}")]
+    Io {
+        path: std::path::PathBuf,
+        msg: String,
+    },
+}
