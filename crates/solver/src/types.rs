@@ -115,3 +115,49 @@ pub enum SolverError {
         msg: String,
     },
 }
+
+/// Per-particle fields of the current state, in the case file's particle
+/// order. Optional fields are present only when the plan computes them.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Snapshot {
+    /// Physical time (s).
+    pub t: f64,
+    /// Positions, tank frame (m).
+    pub position: Vec<[f32; 3]>,
+    /// Velocities relative to the tank frame (m/s).
+    pub velocity: Vec<[f32; 3]>,
+    /// Density (kg/m^3).
+    pub density: Vec<f32>,
+    /// Pressure (Pa).
+    pub pressure: Vec<f32>,
+    /// Mass (kg).
+    pub mass: Vec<f32>,
+    /// Free-surface flag (1 free surface, 0 interior), when detected.
+    pub free_surface: Option<Vec<u32>>,
+    /// Surface normal, when computed.
+    pub normal: Option<Vec<[f32; 3]>>,
+    /// Shifting velocity, when shifting is on.
+    pub shifting: Option<Vec<[f32; 3]>>,
+}
+
+/// Everything needed to continue a run exactly where it stopped: arrays in
+/// the solver's internal order, with `id` mapping to the case file's order.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Checkpoint {
+    /// Physical time (s).
+    pub t: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Last time step (s).
+    pub dt: f64,
+    /// Guard counters so far.
+    pub counters: GuardCounters,
+    /// Reference potential energy (J) of the run's start.
+    pub potential_ref: f64,
+    /// Case-file index of each particle.
+    pub id: Vec<u32>,
+    pub position: Vec<[f32; 3]>,
+    pub velocity: Vec<[f32; 3]>,
+    pub density: Vec<f32>,
+    pub mass: Vec<f32>,
+}
