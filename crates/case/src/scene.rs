@@ -51,6 +51,10 @@ pub struct Scene {
     /// Stability guards.
     #[serde(default)]
     pub guards: Guards,
+    /// Fixed box obstacles inside the tank (`[[obstacles]]`): removed from
+    /// the fluid domain and added as extra closed wall surfaces.
+    #[serde(default)]
+    pub obstacles: Vec<Obstacle>,
 }
 
 fn default_name() -> String {
@@ -188,8 +192,9 @@ fn one() -> f64 {
     1.0
 }
 
-/// The fill: exactly one of `level` and `fraction`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// The fill: exactly one of `level` and `fraction`; or a `region` box
+/// (`region_min` and `region_max`), optionally cut at a `level`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Fill {
     /// Height `z` of the free surface in the tank frame (m).
@@ -198,6 +203,29 @@ pub struct Fill {
     /// Liquid volume over tank volume, in (0, 1).
     #[serde(default)]
     pub fraction: Option<f64>,
+    /// Lower corner of the box the liquid is restricted to (tank frame, m),
+    /// e.g. a dam-break water column. Given together with `region_max`.
+    #[serde(default)]
+    pub region_min: Option<[f64; 3]>,
+    /// Upper corner of the liquid box (tank frame, m).
+    #[serde(default)]
+    pub region_max: Option<[f64; 3]>,
+}
+
+/// A fixed axis-aligned box inside the tank (tank frame). The liquid is not
+/// seeded inside it and its six faces are walls whose normals point out of
+/// the fluid, i.e. into the box.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Obstacle {
+    /// Boundary group name of its faces (default `obstacle<i>`, `i` from 0
+    /// in file order).
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Lower corner (m).
+    pub min: [f64; 3],
+    /// Upper corner (m).
+    pub max: [f64; 3],
 }
 
 /// Particle spacing: exactly one of `dr` and `particles_across_depth`.
