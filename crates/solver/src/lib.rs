@@ -2,3 +2,4 @@
 //! backend (CPU through rayon here) in the tank's frame.
 pub mod types;
 pub use types::*;
+pub mod motion;
