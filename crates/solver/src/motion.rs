@@ -551,85 +551,36 @@ fn euler_zyx_kinematics(
     (r, vee_skew(&(rt * r1)), vee_skew(&(rt * r2)))
 }
 
-/// Read a motion table (see the module docs for the format).
+/// Read a motion table with the case crate's loader (header, seven finite
+/// columns, strictly increasing times; errors name the file and line).
 fn read_table(path: &Path) -> Result<TableLaw, SolverError> {
-    let text = std::fs::read_to_string(path).map_err(|e| SolverError::Io {
-        path: path.to_path_buf(),
-        msg: format!("cannot read motion table: {e}"),
+    let data = scene::MotionTable::load(path).map_err(|e| match e {
+        slosh_case::SceneError::Io { path, source } => SolverError::Io {
+            path,
+            msg: format!("cannot read motion table: {source}"),
+        },
+        other => invalid(other.to_string()),
     })?;
-    let bad = |line: usize, msg: String| invalid(format!("{}:{line}: {msg}", path.display()));
-    let mut cols: [Vec<f64>; 7] = Default::default();
-    let mut header_seen = false;
-    for (k, raw) in text.lines().enumerate() {
-        let line_no = k + 1;
-        let line = raw.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        if !header_seen {
-            header_seen = true;
-            let expected = ["t", "roll_deg", "pitch_deg", "yaw_deg", "x", "y", "z"];
-            if fields != expected {
-                return Err(bad(
-                    line_no,
-                    format!(
-                        "expected the header `{}`, got `{line}`",
-                        expected.join(", ")
-                    ),
-                ));
-            }
-            continue;
-        }
-        if fields.len() != 7 {
-            return Err(bad(
-                line_no,
-                format!("expected 7 comma-separated numbers, got {}", fields.len()),
-            ));
-        }
-        for (c, f) in fields.iter().enumerate() {
-            let v: f64 = f
-                .parse()
-                .ok()
-                .filter(|v: &f64| v.is_finite())
-                .ok_or_else(|| {
-                    bad(
-                        line_no,
-                        format!("column {}: `{f}` is not a finite number", c + 1),
-                    )
-                })?;
-            cols[c].push(v);
-        }
-        let n = cols[0].len();
-        if n >= 2 && cols[0][n - 1] <= cols[0][n - 2] {
-            return Err(bad(
-                line_no,
-                format!(
-                    "time {} does not increase (previous row: {})",
-                    cols[0][n - 1],
-                    cols[0][n - 2]
-                ),
-            ));
-        }
-    }
-    if cols[0].len() < 2 {
-        return Err(invalid(format!(
-            "{}: a motion table needs a header and at least 2 rows, got {}",
-            path.display(),
-            cols[0].len()
-        )));
-    }
-    let t = &cols[0];
+    let cols: [&Vec<f64>; 7] = [
+        &data.t,
+        &data.roll_deg,
+        &data.pitch_deg,
+        &data.yaw_deg,
+        &data.x,
+        &data.y,
+        &data.z,
+    ];
+    let t = cols[0];
     let rad = |c: &Vec<f64>| c.iter().map(|v| v.to_radians()).collect::<Vec<_>>();
     let angles = [
-        CubicSpline::natural(t, &rad(&cols[1])),
-        CubicSpline::natural(t, &rad(&cols[2])),
-        CubicSpline::natural(t, &rad(&cols[3])),
+        CubicSpline::natural(t, &rad(cols[1])),
+        CubicSpline::natural(t, &rad(cols[2])),
+        CubicSpline::natural(t, &rad(cols[3])),
     ];
     let shift = [
-        CubicSpline::natural(t, &cols[4]),
-        CubicSpline::natural(t, &cols[5]),
-        CubicSpline::natural(t, &cols[6]),
+        CubicSpline::natural(t, cols[4]),
+        CubicSpline::natural(t, cols[5]),
+        CubicSpline::natural(t, cols[6]),
     ];
     let range = |c: &Vec<f64>| {
         let (lo, hi) = c
@@ -641,7 +592,7 @@ fn read_table(path: &Path) -> Result<TableLaw, SolverError> {
     };
     let mut main_angle = 0;
     for k in 1..3 {
-        if range(&cols[k + 1]) > range(&cols[main_angle + 1]) {
+        if range(cols[k + 1]) > range(cols[main_angle + 1]) {
             main_angle = k;
         }
     }

@@ -361,7 +361,7 @@ fn table_errors_name_file_and_line() {
         "b.csv",
         "t, roll_deg, pitch_deg, yaw_deg, x, y, z\n0,0,0,0,0,0,0\n1,0,zz,0,0,0,0\n",
     ));
-    assert!(e.contains("b.csv:3:") && e.contains("`zz`"), "{e}");
+    assert!(e.contains("b.csv:3:") && e.contains("zz"), "{e}");
     let e = err(&mk(
         "c.csv",
         "t, roll_deg, pitch_deg, yaw_deg, x, y, z\n0,0,0,0,0,0,0\n0,0,0,0,0,0,0\n",
