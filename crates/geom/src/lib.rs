@@ -15,10 +15,12 @@
 //! - Library functions return [`GeomError`]; nothing panics on user input.
 
 pub mod check;
+pub mod clip;
 pub mod elements;
 pub mod error;
 pub mod io;
 pub mod mesh;
+pub mod prepare;
 pub mod sdf;
 pub mod shapes;
 
