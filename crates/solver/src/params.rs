@@ -1,0 +1,169 @@
+//! Scheme parameters resolved from a case: every constant a pass needs.
+
+use crate::types::SolverError;
+use slosh_case::scene::{Diffusion, Switch, WallSlip};
+use slosh_case::Case;
+
+/// `K = 2 (d + 2)` of the viscous term in 3D.
+pub const VISCOUS_K: f64 = 10.0;
+/// Mach number of the shifting reference speed, `U_ref = MA_SHIFT c0`.
+pub const MA_SHIFT: f64 = 0.1;
+/// Smallest Shepard factor used as a divisor (our choice: corners give 1/8,
+/// so the floor only acts on particles that have left the fluid).
+pub const GAMMA_FLOOR: f32 = 0.05;
+
+/// Resolved constants of the scheme (tank frame, SI).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Params {
+    /// Initial particle spacing (m).
+    pub dr: f64,
+    /// Smoothing length (m).
+    pub h: f64,
+    /// Sound speed (m/s).
+    pub c0: f64,
+    /// Reference density (kg/m^3).
+    pub rho0: f64,
+    /// Background pressure (Pa).
+    pub p0: f64,
+    /// Effective dynamic viscosity `max(mu, alpha rho0 h c0 / K)` (Pa s).
+    pub mu: f64,
+    /// Kinematic viscosity `mu / rho0` (m^2/s).
+    pub nu: f64,
+    /// δ of the diffusive term.
+    pub delta: f64,
+    /// Diffusive term variant.
+    pub diffusion: Diffusion,
+    /// Particle shifting on.
+    pub shifting: bool,
+    /// Shifting reference speed `U_ref = 0.1 c0` (m/s).
+    pub u_ref: f64,
+    /// Free-surface detection on.
+    pub free_surface: bool,
+    /// Surface normals computed (surface tension, shifting or an output).
+    pub normals: bool,
+    /// Surface tension coefficient (N/m).
+    pub sigma: f64,
+    /// Wall condition.
+    pub wall: WallSlip,
+    /// Penetration guard on.
+    pub penetration_guard: bool,
+    /// Largest `|rho - rho0| / rho0`.
+    pub max_density_deviation: f64,
+    /// Smallest time step (s).
+    pub min_dt: f64,
+    /// Largest number of fluid neighbours.
+    pub max_neighbours: usize,
+    /// Courant number.
+    pub cfl: f64,
+    /// Fixed time step (s), when set.
+    pub fixed_dt: Option<f64>,
+    /// Largest time step (s), when set.
+    pub max_dt: Option<f64>,
+    /// Gravity, world frame (m/s^2).
+    pub gravity: [f64; 3],
+    /// Pivot of the motion and of the moments (tank frame, m).
+    pub pivot: [f64; 3],
+    /// Tank bounding box (tank frame, m).
+    pub tank_min: [f64; 3],
+    /// Tank bounding box (tank frame, m).
+    pub tank_max: [f64; 3],
+}
+
+fn positive(name: &str, v: f64) -> Result<f64, SolverError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(SolverError::InvalidCase(format!(
+            "meta.{name} = {v}: expected a finite positive number"
+        )))
+    }
+}
+
+impl Params {
+    /// Resolve the parameters of a case, checking they are usable.
+    pub fn from_case(case: &Case) -> Result<Params, SolverError> {
+        let m = &case.meta;
+        let s = &m.scene;
+        let dr = positive("dr", m.dr)?;
+        let h = positive("h", m.h)?;
+        let c0 = positive("c0", m.c0)?;
+        let rho0 = positive("rho0", m.rho0)?;
+        let ph = &s.physics;
+        if !(ph.alpha.is_finite() && ph.alpha >= 0.0) {
+            return Err(SolverError::InvalidCase(format!(
+                "scene.physics.alpha = {}: expected a finite number >= 0",
+                ph.alpha
+            )));
+        }
+        if !(ph.delta.is_finite() && ph.delta >= 0.0) {
+            return Err(SolverError::InvalidCase(format!(
+                "scene.physics.delta = {}: expected a finite number >= 0",
+                ph.delta
+            )));
+        }
+        let mu_phys = s.fluid.viscosity.max(0.0);
+        let mu = mu_phys.max(ph.alpha * rho0 * h * c0 / VISCOUS_K);
+        let sigma = s.fluid.surface_tension.max(0.0);
+        let wants = |f: &str| s.output.fields.iter().any(|x| x == f);
+        let free_surface = match ph.free_surface {
+            Switch::On => true,
+            Switch::Off => false,
+            Switch::Auto => ph.shifting || sigma > 0.0 || wants("free_surface") || wants("normal"),
+        };
+        let normals = free_surface && (ph.shifting || sigma > 0.0 || wants("normal"));
+        let cfl = positive("scene.time.cfl", s.time.cfl)?;
+        if let Some(dt) = s.time.fixed_dt {
+            positive("scene.time.fixed_dt", dt)?;
+        }
+        if let Some(dt) = s.time.max_dt {
+            positive("scene.time.max_dt", dt)?;
+        }
+        for k in 0..3 {
+            if !(m.tank_min[k].is_finite()
+                && m.tank_max[k].is_finite()
+                && m.tank_max[k] > m.tank_min[k])
+            {
+                return Err(SolverError::InvalidCase(format!(
+                    "meta.tank_min/tank_max: empty or non-finite box on axis {k}"
+                )));
+            }
+        }
+        Ok(Params {
+            dr,
+            h,
+            c0,
+            rho0,
+            p0: s.fluid.background_pressure,
+            mu,
+            nu: mu / rho0,
+            delta: ph.delta,
+            diffusion: ph.diffusion,
+            shifting: ph.shifting,
+            u_ref: MA_SHIFT * c0,
+            free_surface,
+            normals,
+            sigma,
+            wall: ph.wall,
+            penetration_guard: ph.penetration_guard,
+            max_density_deviation: positive(
+                "scene.guards.max_density_deviation",
+                s.guards.max_density_deviation,
+            )?,
+            min_dt: s.guards.min_dt.max(0.0),
+            max_neighbours: s.guards.max_neighbours,
+            cfl,
+            fixed_dt: s.time.fixed_dt,
+            max_dt: s.time.max_dt,
+            gravity: s.gravity,
+            pivot: s.motion.pivot,
+            tank_min: m.tank_min,
+            tank_max: m.tank_max,
+        })
+    }
+
+    /// Whether the renormalisation matrix `L` is needed (full δ-SPH or
+    /// free-surface detection).
+    pub fn needs_renorm(&self) -> bool {
+        self.diffusion == Diffusion::Full || self.free_surface
+    }
+}

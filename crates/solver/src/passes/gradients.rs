@@ -1,0 +1,168 @@
+//! Gradients pass (needs `L_i`): the renormalised density gradient
+//! `G_i = L_i sum_j (rho_j - rho_i) grad_i W_ij V_j` (full δ-SPH), the
+//! free-surface flag (Marrone et al. 2010) and the unit normal
+//! `n_i = <grad lambda>_i / |.|` with
+//! `<grad lambda>_i = -sum_j (lambda_j - lambda_i) L_i grad_i W_ij V_j`
+//! (points out of the fluid: lambda falls towards the surface).
+
+use super::{Env, FluidView, Sym, V3};
+use rayon::prelude::*;
+
+/// `lambda` at or below which a particle is on the free surface.
+pub const LAMBDA_SURFACE: f32 = 0.2;
+/// `lambda` above which a particle is interior.
+pub const LAMBDA_INTERIOR: f32 = 0.75;
+
+/// Free-surface inputs.
+#[derive(Clone, Copy)]
+pub struct SurfaceIn<'a> {
+    /// `lambda` of each particle.
+    pub lambda: &'a [f32],
+    /// Candidate normals.
+    pub cand: &'a [V3],
+}
+
+/// Outputs of one particle.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct GradOut {
+    /// `G_i`.
+    pub grad_rho: V3,
+    /// 1 on the free surface.
+    pub free_surface: u32,
+    /// Unit normal (zero where `lambda` is flat).
+    pub normal: V3,
+}
+
+/// One particle.
+#[inline]
+pub fn particle(
+    env: &Env,
+    f: &FluidView,
+    l: &[Sym],
+    i: usize,
+    want_g: bool,
+    fs: Option<&SurfaceIn>,
+) -> GradOut {
+    let xi = f.pos[i];
+    let rhoi = f.rho[i];
+    let h = env.k.h;
+    let mut gsum = [0f32; 3];
+    let mut lsum = [0f32; 3];
+    let (lam_i, n_c, candidate) = match fs {
+        Some(s) => {
+            let la = s.lambda[i];
+            (la, s.cand[i], la > LAMBDA_SURFACE && la <= LAMBDA_INTERIOR)
+        }
+        None => (1.0, [0.0; 3], false),
+    };
+    let target = [xi[0] + h * n_c[0], xi[1] + h * n_c[1], xi[2] + h * n_c[2]];
+    let two_h2 = 2.0 * h * h;
+    let h2 = h * h;
+    let mut occupied = false;
+    env.grid.for_ranges(f.cell[i], f.start, |s, e| {
+        for j in s..e {
+            let r = super::sub(f.pos[j], xi);
+            let r2 = super::dot(r, r);
+            if r2 >= env.k.support2 || j == i {
+                continue;
+            }
+            let v = f.mass[j] / (env.rho0 + f.rho[j]);
+            let fv = env.k.f(r2.sqrt()) * v;
+            if want_g {
+                super::axpy(&mut gsum, (f.rho[j] - rhoi) * fv, r);
+            }
+            if let Some(sf) = fs {
+                super::axpy(&mut lsum, -(sf.lambda[j] - lam_i) * fv, r);
+                if candidate && !occupied {
+                    if r2 >= two_h2 {
+                        let d = super::sub(f.pos[j], target);
+                        occupied = super::dot(d, d) < h2;
+                    } else {
+                        // angle(r, n) < pi/4  <=>  r.n > |r| cos(pi/4)
+                        let rn = super::dot(r, n_c);
+                        occupied = rn > 0.0 && rn * rn > 0.5 * r2;
+                    }
+                }
+            }
+        }
+    });
+    let li = &l[i];
+    let mut out = GradOut::default();
+    if want_g {
+        out.grad_rho = super::sym_mul(li, gsum);
+    }
+    if fs.is_some() {
+        out.free_surface = if lam_i <= LAMBDA_SURFACE {
+            1
+        } else if lam_i > LAMBDA_INTERIOR {
+            0
+        } else if n_c == [0.0; 3] || occupied {
+            0
+        } else {
+            1
+        };
+        let g = super::sym_mul(li, lsum);
+        let gn = super::dot(g, g).sqrt();
+        // lambda varies by O(1) across the surface layer, |grad lambda| ~ 1/h;
+        // below 1e-3 / h the direction is noise.
+        if gn * h > 1e-3 {
+            out.normal = super::scale(1.0 / gn, g);
+        }
+    }
+    out
+}
+
+/// All particles. `grad_rho` empty: not computed; `free_surface`/`normal`
+/// empty: not computed.
+pub fn run(
+    env: &Env,
+    f: &FluidView,
+    l: &[Sym],
+    fs: Option<SurfaceIn>,
+    grad_rho: &mut [V3],
+    free_surface: &mut [u32],
+    normal: &mut [V3],
+) {
+    let n = f.pos.len();
+    let want_g = grad_rho.len() == n;
+    let fs_ref = fs.as_ref();
+    let one = |i: usize| particle(env, f, l, i, want_g, fs_ref);
+    match (want_g, fs.is_some(), normal.len() == n) {
+        (true, false, _) => grad_rho
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, g)| *g = one(i).grad_rho),
+        (true, true, true) => (grad_rho, free_surface, normal)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(i, (g, s, nn))| {
+                let o = one(i);
+                *g = o.grad_rho;
+                *s = o.free_surface;
+                *nn = o.normal;
+            }),
+        (true, true, false) => (grad_rho, free_surface)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(i, (g, s))| {
+                let o = one(i);
+                *g = o.grad_rho;
+                *s = o.free_surface;
+            }),
+        (false, true, true) => {
+            (free_surface, normal)
+                .into_par_iter()
+                .enumerate()
+                .for_each(|(i, (s, nn))| {
+                    let o = one(i);
+                    *s = o.free_surface;
+                    *nn = o.normal;
+                })
+        }
+        (false, true, false) => free_surface
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, s)| *s = one(i).free_surface),
+        (false, false, _) => {}
+    }
+}

@@ -1,0 +1,297 @@
+//! Interaction pass: the rates of one particle.
+//!
+//! - continuity with the δ term, divided by `gamma_i` (boundary-integral
+//!   renormalisation, Ferrand et al. 2013):
+//!   `drho/dt = [-rho_i (sum_j (u_j-u_i).gradW V_j + sum_b (u_b-u_i).n_b W s_b)
+//!   + delta h c0 sum_j psi_ij.gradW V_j] / gamma_i`, `u_b = 0` (tank frame).
+//!   `psi_ij . grad_i W_ij = 2 F [(rho_j - rho_i) - (G_i + G_j).r_ij / 2]`
+//!   (full form) or without `G` (simple). No wall term for the diffusion
+//!   (our choice: homogeneous Neumann for the non-hydrostatic part; the full
+//!   form subtracts the linear part, so the truncated sum is consistent).
+//! - momentum: `du/dt = g_frame - [sum_j (p_i+p_j) gradW V_j + sum_b (p_i+p_b) W n_b s_b]
+//!   / (rho_i gamma_i) + mu K sum_j pi_ij gradW V_j / (rho_i gamma_i)`
+//!   (+ no-slip wall shear `2 mu (u_b - u_i)_t / (rho_i max(d, dr)) W s_b / gamma_i`,
+//!   + surface tension).
+//! - shifting (Sun et al. 2019), completed at walls by `+ sum_b W n_b s_b`,
+//!   zero on the free surface, tangential within `2h` of it, capped at
+//!   `U_ref / 2`.
+//! - surface tension (when `sigma > 0`, our scaling, continuum surface force
+//!   as in Morris 2000): `a_ST = -(sigma / rho_i) (div n)_i |c_i| n_i`, with
+//!   `(div n)_i = sum_j (n_j - n_i).(L_i gradW) V_j` and the wall-completed
+//!   colour gradient `c_i = sum_j gradW V_j + sum_b W n_b s_b` as the surface
+//!   delta.
+
+use super::{Env, FluidView, FrameAcc, Sym, V3};
+use crate::params::VISCOUS_K;
+use rayon::prelude::*;
+
+/// Scheme constants of the pass.
+#[derive(Debug, Clone, Copy)]
+pub struct Consts {
+    /// `delta h c0` (0 without diffusion).
+    pub delta_h_c0: f32,
+    /// Whether the full (renormalised) δ form is used.
+    pub full_diffusion: bool,
+    /// `mu K`.
+    pub mu_k: f32,
+    /// `mu` (for the no-slip wall term; 0 when free-slip).
+    pub mu_wall: f32,
+    /// Shifting on.
+    pub shifting: bool,
+    /// `U_ref 2h`.
+    pub shift_scale: f32,
+    /// `1 / W(dr)`.
+    pub inv_w_dr: f32,
+    /// Cap of the shifting speed.
+    pub shift_cap: f32,
+    /// Surface tension coefficient.
+    pub sigma: f32,
+}
+
+/// Optional per-particle inputs.
+#[derive(Clone, Copy, Default)]
+pub struct Inputs<'a> {
+    /// Shepard factor.
+    pub gamma: &'a [f32],
+    /// `sum_b W n s`.
+    pub wall_gradient: &'a [V3],
+    /// Wall pressure per element.
+    pub p_b: &'a [f32],
+    /// `G` (full diffusion).
+    pub grad_rho: &'a [V3],
+    /// Free-surface flags (empty: no treatment).
+    pub free_surface: &'a [u32],
+    /// Normals (empty: none).
+    pub normal: &'a [V3],
+    /// `L` (surface tension).
+    pub l: &'a [Sym],
+}
+
+/// Rates of one particle.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Rates {
+    /// `du/dt`.
+    pub acc: V3,
+    /// `drho/dt`.
+    pub drho: f32,
+    /// Shifting velocity.
+    pub shift: V3,
+    /// Fluid neighbours.
+    pub neighbours: u32,
+    /// Whether the shifting velocity was capped.
+    pub capped: bool,
+}
+
+/// One particle.
+#[inline]
+pub fn particle(
+    env: &Env,
+    c: &Consts,
+    f: &FluidView,
+    inp: &Inputs,
+    fr: &FrameAcc,
+    i: usize,
+) -> Rates {
+    let xi = f.pos[i];
+    let ui = f.vel[i];
+    let drho_i = f.rho[i];
+    let rho_i = env.rho0 + drho_i;
+    let p_i = env.pressure(drho_i);
+    let gi = if c.full_diffusion {
+        inp.grad_rho[i]
+    } else {
+        [0.0; 3]
+    };
+    let has_fs = !inp.free_surface.is_empty();
+    let has_n = !inp.normal.is_empty();
+    let ni = if has_n { inp.normal[i] } else { [0.0; 3] };
+    let st = c.sigma > 0.0;
+    let h2_eps = 0.01 * env.k.h * env.k.h;
+    let mut accp = [0f32; 3];
+    let mut vis = [0f32; 3];
+    let mut sh = [0f32; 3];
+    let mut col = [0f32; 3];
+    let mut div = 0f32;
+    let mut dif = 0f32;
+    let mut nb = 0u32;
+    let mut near_surface = false;
+    env.grid.for_ranges(f.cell[i], f.start, |s, e| {
+        for j in s..e {
+            let r = super::sub(f.pos[j], xi);
+            let r2 = super::dot(r, r);
+            if r2 >= env.k.support2 || j == i {
+                continue;
+            }
+            nb += 1;
+            let rl = r2.sqrt();
+            let (w, fk) = env.k.w_f(rl);
+            let rho_j = env.rho0 + f.rho[j];
+            let fv = fk * f.mass[j] / rho_j;
+            let p_j = env.pressure(f.rho[j]);
+            super::axpy(&mut accp, (p_i + p_j) * fv, r);
+            let du = super::sub(f.vel[j], ui);
+            let dur = super::dot(du, r);
+            div += dur * fv;
+            super::axpy(&mut vis, dur / (r2 + h2_eps) * fv, r);
+            let mut drho = f.rho[j] - drho_i;
+            if c.full_diffusion {
+                let gj = inp.grad_rho[j];
+                drho -= 0.5
+                    * ((gi[0] + gj[0]) * r[0] + (gi[1] + gj[1]) * r[1] + (gi[2] + gj[2]) * r[2]);
+            }
+            dif += 2.0 * drho * fv;
+            if c.shifting {
+                let q = w * c.inv_w_dr;
+                let q2 = q * q;
+                super::axpy(&mut sh, (1.0 + 0.2 * q2 * q2) * fv, r);
+                if has_fs && inp.free_surface[j] != 0 {
+                    near_surface = true;
+                }
+            }
+            if st {
+                super::axpy(&mut col, fv, r);
+            }
+        }
+    });
+    // The renormalised divergence of n in a second loop, only when sigma > 0,
+    // to keep the main loop lean.
+    let mut divn = 0f32;
+    if st {
+        let li = &inp.l[i];
+        env.grid.for_ranges(f.cell[i], f.start, |s, e| {
+            for j in s..e {
+                let r = super::sub(f.pos[j], xi);
+                let r2 = super::dot(r, r);
+                if r2 >= env.k.support2 || j == i {
+                    continue;
+                }
+                let fv = env.k.f(r2.sqrt()) * f.mass[j] / (env.rho0 + f.rho[j]);
+                let lr = super::sym_mul(li, r);
+                divn += super::dot(super::sub(inp.normal[j], ni), lr) * fv;
+            }
+        });
+    }
+    // Wall sums.
+    let w = env.walls;
+    let mut wall_shear = [0f32; 3];
+    env.grid.for_ranges(f.cell[i], &w.start, |s, e| {
+        for b in s..e {
+            let r = super::sub(w.centroid[b], xi);
+            let r2 = super::dot(r, r);
+            if r2 >= env.k.support2 {
+                continue;
+            }
+            let n = w.normal[b];
+            let ws = env.k.w(r2.sqrt()) * w.area[b];
+            super::axpy(&mut accp, (p_i + inp.p_b[b]) * ws, n);
+            let un = super::dot(ui, n);
+            div -= un * ws;
+            if c.shifting {
+                super::axpy(&mut sh, ws, n);
+            }
+            if c.mu_wall > 0.0 {
+                let d = super::dot(r, n).abs().max(env.dr);
+                let ut = [ui[0] - un * n[0], ui[1] - un * n[1], ui[2] - un * n[2]];
+                super::axpy(&mut wall_shear, -2.0 * c.mu_wall * ws / d, ut);
+            }
+        }
+    });
+    let gamma = inp.gamma[i];
+    let inv_rg = 1.0 / (rho_i * gamma);
+    let g = fr.at(xi, ui);
+    let mut acc = [0f32; 3];
+    for k in 0..3 {
+        acc[k] = g[k] + (-accp[k] + c.mu_k * vis[k] + wall_shear[k]) * inv_rg;
+    }
+    if st {
+        let cw = inp.wall_gradient[i];
+        let cc = [col[0] + cw[0], col[1] + cw[1], col[2] + cw[2]];
+        let delta_s = super::dot(cc, cc).sqrt();
+        super::axpy(&mut acc, -c.sigma / rho_i * divn * delta_s, ni);
+    }
+    let drho = (-rho_i * div + c.delta_h_c0 * dif) / gamma;
+    let mut shift = [0f32; 3];
+    let mut capped = false;
+    if c.shifting {
+        shift = super::scale(-c.shift_scale, sh);
+        if has_fs {
+            if inp.free_surface[i] != 0 {
+                shift = [0.0; 3];
+            } else if near_surface && has_n {
+                let sn = super::dot(shift, ni);
+                shift = [
+                    shift[0] - sn * ni[0],
+                    shift[1] - sn * ni[1],
+                    shift[2] - sn * ni[2],
+                ];
+            }
+        }
+        let m2 = super::dot(shift, shift);
+        if m2 > c.shift_cap * c.shift_cap {
+            shift = super::scale(c.shift_cap / m2.sqrt(), shift);
+            capped = true;
+        }
+    }
+    Rates {
+        acc,
+        drho,
+        shift,
+        neighbours: nb,
+        capped,
+    }
+}
+
+/// Output buffers of the pass.
+pub struct Outputs<'a> {
+    /// `du/dt`.
+    pub acc: &'a mut [V3],
+    /// `drho/dt`.
+    pub drho: &'a mut [f32],
+    /// Shifting velocity (empty when off).
+    pub shift: &'a mut [V3],
+    /// Neighbour counts.
+    pub neighbours: &'a mut [u32],
+}
+
+/// All particles; returns (fluid pairs, shifting caps).
+pub fn run(
+    env: &Env,
+    c: &Consts,
+    f: &FluidView,
+    inp: &Inputs,
+    fr: &FrameAcc,
+    out: Outputs,
+) -> (u64, u64) {
+    let one = |i: usize| particle(env, c, f, inp, fr, i);
+    if c.shifting {
+        (out.acc, out.drho, out.shift, out.neighbours)
+            .into_par_iter()
+            .enumerate()
+            .map(|(i, (a, d, s, n))| {
+                let r = one(i);
+                *a = r.acc;
+                *d = r.drho;
+                *s = r.shift;
+                *n = r.neighbours;
+                (r.neighbours as u64, r.capped as u64)
+            })
+            .reduce(|| (0, 0), |x, y| (x.0 + y.0, x.1 + y.1))
+    } else {
+        (out.acc, out.drho, out.neighbours)
+            .into_par_iter()
+            .enumerate()
+            .map(|(i, (a, d, n))| {
+                let r = one(i);
+                *a = r.acc;
+                *d = r.drho;
+                *n = r.neighbours;
+                (r.neighbours as u64, 0)
+            })
+            .reduce(|| (0, 0), |x, y| (x.0 + y.0, x.1 + y.1))
+    }
+}
+
+/// `mu K` from the effective viscosity.
+pub fn mu_k(mu: f64) -> f32 {
+    (mu * VISCOUS_K) as f32
+}

@@ -1,0 +1,43 @@
+//! Wall pressure per element (Neumann condition extrapolated from the
+//! fluid, method.md):
+//! `p_b = (1/gamma_b) sum_j [p_j + rho_j (g_frame - a_b).(r_b - r_j)] W_bj V_j`,
+//! `gamma_b = sum_j W_bj V_j` floored at 1e-6. In the tank frame the wall is
+//! at rest, so `a_b = 0` and `g_frame` is taken at `r_b` with `u = 0`
+//! (rotated gravity, frame translation, Euler and centrifugal terms).
+
+use super::{Env, FluidView, FrameAcc};
+use rayon::prelude::*;
+
+/// Floor of the wall Shepard sum.
+pub const GAMMA_B_FLOOR: f32 = 1e-6;
+
+/// One element.
+#[inline]
+pub fn element(env: &Env, f: &FluidView, fr: &FrameAcc, e: usize) -> f32 {
+    let w = env.walls;
+    let xb = w.centroid[e];
+    let g = fr.at(xb, [0.0; 3]);
+    let mut num = 0f32;
+    let mut den = 0f32;
+    env.grid.for_ranges(w.cell[e], f.start, |s, t| {
+        for j in s..t {
+            let r = super::sub(xb, f.pos[j]);
+            let r2 = super::dot(r, r);
+            if r2 >= env.k.support2 {
+                continue;
+            }
+            let rho = env.rho0 + f.rho[j];
+            let wv = env.k.w(r2.sqrt()) * f.mass[j] / rho;
+            num += (env.pressure(f.rho[j]) + rho * super::dot(g, r)) * wv;
+            den += wv;
+        }
+    });
+    num / den.max(GAMMA_B_FLOOR)
+}
+
+/// All elements.
+pub fn run(env: &Env, f: &FluidView, fr: &FrameAcc, p_b: &mut [f32]) {
+    p_b.par_iter_mut()
+        .enumerate()
+        .for_each(|(e, p)| *p = element(env, f, fr, e));
+}

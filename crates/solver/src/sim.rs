@@ -1,0 +1,879 @@
+//! The simulation: state in cell-sorted structure-of-arrays order, the
+//! buffers the plan asks for, and one step of the scheme.
+
+use crate::integrate;
+use crate::kernel::Kernel;
+use crate::neighbours::{permute, CellSort, Grid};
+use crate::params::Params;
+use crate::passes::{self, Env, FluidView, FrameAcc, Sym, V3};
+use crate::plan::{Buffer, PassKind, Plan};
+use crate::types::*;
+use crate::walls::Walls;
+use rayon::prelude::*;
+use slosh_case::scene::{Diffusion, WallSlip};
+use slosh_case::Case;
+
+/// Copy of the state before a step, restored when a guard trips.
+#[derive(Debug, Clone, Default)]
+struct Backup {
+    id: Vec<u32>,
+    pos: Vec<V3>,
+    vel: Vec<V3>,
+    rho: Vec<f32>,
+    mass: Vec<f32>,
+    acc: Vec<V3>,
+    drho: Vec<f32>,
+    shift: Vec<V3>,
+    counters: GuardCounters,
+}
+
+/// A running SPH simulation of one case (see method.md).
+pub struct Simulation {
+    params: Params,
+    plan: Plan,
+    grid: Grid,
+    kernel: Kernel,
+    walls: Walls,
+    sort: CellSort,
+    // State, cell-sorted.
+    id: Vec<u32>,
+    pos: Vec<V3>,
+    vel: Vec<V3>,
+    rho: Vec<f32>,
+    mass: Vec<f32>,
+    // Rates of the last evaluation (used by the next predictor).
+    acc: Vec<V3>,
+    drho: Vec<f32>,
+    shift: Vec<V3>,
+    // Outputs of the evaluation.
+    acc_new: Vec<V3>,
+    drho_new: Vec<f32>,
+    shift_new: Vec<V3>,
+    neighbours: Vec<u32>,
+    gamma: Vec<f32>,
+    wall_gradient: Vec<V3>,
+    wall_moment: Vec<Sym>,
+    renorm: Vec<Sym>,
+    lambda: Vec<f32>,
+    cand: Vec<V3>,
+    free_surface: Vec<u32>,
+    normal: Vec<V3>,
+    grad_rho: Vec<V3>,
+    p_wall: Vec<f32>,
+    backup: Backup,
+    scratch3: Vec<V3>,
+    scratch1: Vec<f32>,
+    scratch_u: Vec<u32>,
+    t: f64,
+    steps: u64,
+    dt_last: f64,
+    counters: GuardCounters,
+    potential_ref: f64,
+    pairs_total: u64,
+    rates_valid: bool,
+    last_frame: Option<FrameState>,
+    fluid_passes: u64,
+}
+
+fn alloc<T: Clone>(on: bool, n: usize, v: T) -> Vec<T> {
+    if on {
+        vec![v; n]
+    } else {
+        Vec::new()
+    }
+}
+
+impl Simulation {
+    /// Validate the case, build and check the plan, allocate the planned
+    /// buffers and sort the particles.
+    pub fn new(case: &Case) -> Result<Simulation, SolverError> {
+        let params = Params::from_case(case)?;
+        let plan = Plan::build(&params);
+        plan.validate()?;
+        let fl = &case.fluid;
+        let n = fl.position.len();
+        if n == 0 {
+            return Err(SolverError::InvalidCase(
+                "fluid_position: no fluid particles".into(),
+            ));
+        }
+        if case.meta.n_fluid != n {
+            return Err(SolverError::InvalidCase(format!(
+                "meta.n_fluid = {} but fluid_position has {n} rows",
+                case.meta.n_fluid
+            )));
+        }
+        for (name, len) in [
+            ("fluid_density", fl.density.len()),
+            ("fluid_mass", fl.mass.len()),
+        ] {
+            if len != n {
+                return Err(SolverError::InvalidCase(format!(
+                    "{name} has {len} rows, fluid_position has {n}"
+                )));
+            }
+        }
+        if !fl.velocity.is_empty() && fl.velocity.len() != n {
+            return Err(SolverError::InvalidCase(format!(
+                "fluid_velocity has {} rows, fluid_position has {n}",
+                fl.velocity.len()
+            )));
+        }
+        for i in 0..n {
+            let ok = fl.position[i].iter().all(|c| c.is_finite())
+                && fl.density[i].is_finite()
+                && fl.density[i] > 0.0
+                && fl.mass[i].is_finite()
+                && fl.mass[i] > 0.0
+                && (fl.velocity.is_empty() || fl.velocity[i].iter().all(|c| c.is_finite()));
+            if !ok {
+                return Err(SolverError::InvalidCase(format!(
+                    "fluid particle {i}: non-finite or non-positive position/density/mass"
+                )));
+            }
+        }
+        if case.boundary.centroid.len() != case.meta.n_boundary {
+            return Err(SolverError::InvalidCase(format!(
+                "meta.n_boundary = {} but boundary_centroid has {} rows",
+                case.meta.n_boundary,
+                case.boundary.centroid.len()
+            )));
+        }
+        let grid = Grid::new(params.tank_min, params.tank_max, params.h)?;
+        let walls = Walls::new(&case.boundary, &grid)?;
+        let kernel = Kernel::new(params.h);
+        let m = walls.len();
+        let rho0 = params.rho0 as f32;
+        let fs = params.free_surface;
+        let renorm = params.needs_renorm();
+        let sh = params.shifting;
+        let fluid_passes = 1 + 2 * renorm as u64;
+        let mut sim = Simulation {
+            sort: CellSort::new(&grid, n),
+            id: (0..n as u32).collect(),
+            pos: fl.position.clone(),
+            vel: if fl.velocity.is_empty() {
+                vec![[0.0; 3]; n]
+            } else {
+                fl.velocity.clone()
+            },
+            rho: fl.density.iter().map(|r| r - rho0).collect(),
+            mass: fl.mass.clone(),
+            acc: vec![[0.0; 3]; n],
+            drho: vec![0.0; n],
+            shift: alloc(sh, n, [0.0; 3]),
+            acc_new: vec![[0.0; 3]; n],
+            drho_new: vec![0.0; n],
+            shift_new: alloc(sh, n, [0.0; 3]),
+            neighbours: vec![0; n],
+            gamma: vec![1.0; n],
+            wall_gradient: vec![[0.0; 3]; n],
+            wall_moment: alloc(fs, n, [0.0; 6]),
+            renorm: alloc(renorm, n, passes::SYM_I),
+            lambda: alloc(fs, n, 1.0),
+            cand: alloc(fs, n, [0.0; 3]),
+            free_surface: alloc(fs, n, 0),
+            normal: alloc(params.normals, n, [0.0; 3]),
+            grad_rho: alloc(params.diffusion == Diffusion::Full, n, [0.0; 3]),
+            p_wall: vec![0.0; m],
+            backup: Backup::default(),
+            scratch3: Vec::with_capacity(n),
+            scratch1: Vec::with_capacity(n),
+            scratch_u: Vec::with_capacity(n),
+            t: 0.0,
+            steps: 0,
+            dt_last: 0.0,
+            counters: GuardCounters::default(),
+            potential_ref: 0.0,
+            pairs_total: 0,
+            rates_valid: false,
+            last_frame: None,
+            fluid_passes,
+            params,
+            plan,
+            grid,
+            kernel,
+            walls,
+        };
+        sim.potential_ref = sim.potential_world(&FrameState::at_rest(0.0));
+        sim.sort_particles();
+        Ok(sim)
+    }
+
+    /// Continue from a checkpoint of the same case (exact when the
+    /// checkpoint carries `rates` and `density_excess`).
+    pub fn from_checkpoint(case: &Case, ck: &Checkpoint) -> Result<Simulation, SolverError> {
+        let mut sim = Simulation::new(case)?;
+        let n = sim.pos.len();
+        let bad = |what: &str, len: usize| {
+            SolverError::InvalidCase(format!(
+                "checkpoint: {what} has {len} rows, the case has {n} particles"
+            ))
+        };
+        for (what, len) in [
+            ("id", ck.id.len()),
+            ("position", ck.position.len()),
+            ("velocity", ck.velocity.len()),
+            ("density", ck.density.len()),
+            ("mass", ck.mass.len()),
+        ] {
+            if len != n {
+                return Err(bad(what, len));
+            }
+        }
+        if !ck.rates.is_empty() && ck.rates.len() != n {
+            return Err(bad("rates", ck.rates.len()));
+        }
+        if !ck.density_excess.is_empty() && ck.density_excess.len() != n {
+            return Err(bad("density_excess", ck.density_excess.len()));
+        }
+        let mut seen = vec![false; n];
+        for &i in &ck.id {
+            if (i as usize) >= n || seen[i as usize] {
+                return Err(SolverError::InvalidCase(format!(
+                    "checkpoint: id {i} out of range or repeated"
+                )));
+            }
+            seen[i as usize] = true;
+        }
+        let rho0 = sim.params.rho0 as f32;
+        sim.id = ck.id.clone();
+        sim.pos = ck.position.clone();
+        sim.vel = ck.velocity.clone();
+        sim.mass = ck.mass.clone();
+        sim.rho = if ck.density_excess.is_empty() {
+            ck.density.iter().map(|r| r - rho0).collect()
+        } else {
+            ck.density_excess.clone()
+        };
+        if !ck.rates.is_empty() {
+            for (i, r) in ck.rates.iter().enumerate() {
+                sim.acc[i] = [r[0], r[1], r[2]];
+                sim.drho[i] = r[3];
+                if !sim.shift.is_empty() {
+                    sim.shift[i] = [r[4], r[5], r[6]];
+                }
+            }
+            sim.rates_valid = true;
+        }
+        sim.t = ck.t;
+        sim.steps = ck.steps;
+        sim.dt_last = ck.dt;
+        sim.counters = ck.counters;
+        sim.potential_ref = ck.potential_ref;
+        sim.sort_particles();
+        Ok(sim)
+    }
+
+    /// The plan of passes.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// The resolved parameters.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// Physical time (s).
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Last time step (s).
+    pub fn last_dt(&self) -> f64 {
+        self.dt_last
+    }
+
+    /// Number of fluid particles.
+    pub fn n_particles(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// Number of boundary elements.
+    pub fn n_elements(&self) -> usize {
+        self.walls.len()
+    }
+
+    /// Guard counters.
+    pub fn counters(&self) -> GuardCounters {
+        self.counters
+    }
+
+    /// Cumulative fluid-fluid pair evaluations (all fluid passes).
+    pub fn pair_interactions(&self) -> u64 {
+        self.pairs_total
+    }
+
+    /// Buffers actually allocated: (plan name, items, f32/u32 components).
+    pub fn buffers(&self) -> Vec<(Buffer, usize, usize)> {
+        let mut v = vec![
+            (Buffer::Position, self.pos.len(), 3),
+            (Buffer::Velocity, self.vel.len(), 3),
+            (Buffer::Density, self.rho.len(), 1),
+            (Buffer::Mass, self.mass.len(), 1),
+            (Buffer::Id, self.id.len(), 1),
+            (Buffer::Elements, self.walls.len(), 11),
+            (Buffer::Cells, self.sort.cell.len(), 1),
+            (Buffer::Gamma, self.gamma.len(), 1),
+            (Buffer::WallGradient, self.wall_gradient.len(), 3),
+            (Buffer::WallMoment, self.wall_moment.len(), 6),
+            (Buffer::Renormalisation, self.renorm.len(), 6),
+            (Buffer::Lambda, self.lambda.len(), 1),
+            (Buffer::CandidateNormal, self.cand.len(), 3),
+            (Buffer::FreeSurface, self.free_surface.len(), 1),
+            (Buffer::Normal, self.normal.len(), 3),
+            (Buffer::DensityGradient, self.grad_rho.len(), 3),
+            (Buffer::WallPressure, self.p_wall.len(), 1),
+            (Buffer::Acceleration, self.acc.len() + self.acc_new.len(), 3),
+            (
+                Buffer::DensityRate,
+                self.drho.len() + self.drho_new.len(),
+                1,
+            ),
+            (Buffer::Shifting, self.shift.len() + self.shift_new.len(), 3),
+            (Buffer::NeighbourCount, self.neighbours.len(), 1),
+        ];
+        v.retain(|b| b.1 > 0);
+        v
+    }
+
+    fn sort_particles(&mut self) {
+        self.sort.sort(&self.grid, &self.pos);
+        let p = &self.sort.perm;
+        permute(&mut self.pos, &mut self.scratch3, p);
+        permute(&mut self.vel, &mut self.scratch3, p);
+        permute(&mut self.acc, &mut self.scratch3, p);
+        permute(&mut self.shift, &mut self.scratch3, p);
+        permute(&mut self.rho, &mut self.scratch1, p);
+        permute(&mut self.mass, &mut self.scratch1, p);
+        permute(&mut self.drho, &mut self.scratch1, p);
+        permute(&mut self.id, &mut self.scratch_u, p);
+    }
+
+    fn env(&self) -> Env<'_> {
+        Env {
+            grid: &self.grid,
+            k: self.kernel,
+            walls: &self.walls,
+            rho0: self.params.rho0 as f32,
+            c2: (self.params.c0 * self.params.c0) as f32,
+            p0: self.params.p0 as f32,
+            dr: self.params.dr as f32,
+        }
+    }
+
+    /// Evaluate the rates at the current (sorted) state into the `*_new`
+    /// buffers. Returns the fluid pairs visited.
+    fn evaluate(&mut self, frame: &FrameState) -> u64 {
+        let p = &self.params;
+        let fr = FrameAcc::new(frame, p.gravity, p.pivot);
+        let env = Env {
+            grid: &self.grid,
+            k: self.kernel,
+            walls: &self.walls,
+            rho0: p.rho0 as f32,
+            c2: (p.c0 * p.c0) as f32,
+            p0: p.p0 as f32,
+            dr: p.dr as f32,
+        };
+        let view = FluidView {
+            pos: &self.pos,
+            vel: &self.vel,
+            rho: &self.rho,
+            mass: &self.mass,
+            cell: &self.sort.cell,
+            start: &self.sort.start,
+        };
+        let fs = p.free_surface;
+        passes::geometry::run(
+            &env,
+            &view,
+            &mut self.gamma,
+            &mut self.wall_gradient,
+            if fs {
+                Some(&mut self.wall_moment)
+            } else {
+                None
+            },
+        );
+        if p.needs_renorm() {
+            let wp = fs.then(|| passes::renorm::WallParts {
+                gamma: &self.gamma,
+                wall_gradient: &self.wall_gradient,
+                wall_moment: &self.wall_moment,
+            });
+            passes::renorm::run(
+                &env,
+                &view,
+                wp,
+                &mut self.renorm,
+                &mut self.lambda,
+                &mut self.cand,
+            );
+            let si = fs.then(|| passes::gradients::SurfaceIn {
+                lambda: &self.lambda,
+                cand: &self.cand,
+            });
+            passes::gradients::run(
+                &env,
+                &view,
+                &self.renorm,
+                si,
+                &mut self.grad_rho,
+                &mut self.free_surface,
+                &mut self.normal,
+            );
+        }
+        passes::wall_pressure::run(&env, &view, &fr, &mut self.p_wall);
+        let consts = passes::interaction::Consts {
+            delta_h_c0: if p.diffusion == Diffusion::None {
+                0.0
+            } else {
+                (p.delta * p.h * p.c0) as f32
+            },
+            full_diffusion: p.diffusion == Diffusion::Full,
+            mu_k: passes::interaction::mu_k(p.mu),
+            mu_wall: if p.wall == WallSlip::NoSlip {
+                p.mu as f32
+            } else {
+                0.0
+            },
+            shifting: p.shifting,
+            shift_scale: (p.u_ref * 2.0 * p.h) as f32,
+            inv_w_dr: 1.0 / self.kernel.w(p.dr as f32),
+            shift_cap: (0.5 * p.u_ref) as f32,
+            sigma: p.sigma as f32,
+        };
+        let inputs = passes::interaction::Inputs {
+            gamma: &self.gamma,
+            wall_gradient: &self.wall_gradient,
+            p_b: &self.p_wall,
+            grad_rho: &self.grad_rho,
+            free_surface: &self.free_surface,
+            normal: &self.normal,
+            l: &self.renorm,
+        };
+        let out = passes::interaction::Outputs {
+            acc: &mut self.acc_new,
+            drho: &mut self.drho_new,
+            shift: &mut self.shift_new,
+            neighbours: &mut self.neighbours,
+        };
+        let (pairs, capped) = passes::interaction::run(&env, &consts, &view, &inputs, &fr, out);
+        self.counters.shifting_capped += capped;
+        self.last_frame = Some(*frame);
+        pairs * self.fluid_passes
+    }
+
+    /// Advance one time step; `frame(t)` gives the tank kinematics. On a
+    /// guard trip the state is left at the last good step.
+    pub fn step(&mut self, frame: &dyn Fn(f64) -> FrameState) -> Result<StepInfo, SolverError> {
+        let mut pairs = 0u64;
+        if !self.rates_valid {
+            pairs += self.evaluate(&frame(self.t));
+            std::mem::swap(&mut self.acc, &mut self.acc_new);
+            std::mem::swap(&mut self.drho, &mut self.drho_new);
+            std::mem::swap(&mut self.shift, &mut self.shift_new);
+            self.rates_valid = true;
+        }
+        let u_max = integrate::max_norm(&self.vel);
+        let a_max = integrate::max_norm(&self.acc);
+        let dt = integrate::time_step(&self.params, u_max, a_max);
+        if !(dt.is_finite() && dt >= self.params.min_dt) {
+            return Err(self.trip(
+                "dt_collapse",
+                format!(
+                    "time step {dt:.3e} s below the floor {:.3e} s",
+                    self.params.min_dt
+                ),
+                None,
+            ));
+        }
+        self.save_backup();
+        if self.params.penetration_guard {
+            let fired = integrate::penetration_guard(
+                &self.grid,
+                &self.walls,
+                self.params.dr as f32,
+                dt,
+                &self.pos,
+                &self.sort.cell,
+                &mut self.vel,
+                &mut self.shift,
+                &self.acc,
+            );
+            self.counters.penetration += fired;
+        }
+        integrate::predictor(
+            dt,
+            &mut self.pos,
+            &mut self.vel,
+            &mut self.rho,
+            &self.acc,
+            &self.drho,
+            &self.shift,
+        );
+        self.sort_particles();
+        let t_new = self.t + dt;
+        pairs += self.evaluate(&frame(t_new));
+        integrate::corrector(
+            dt,
+            &mut self.vel,
+            &mut self.rho,
+            &self.acc,
+            &self.drho,
+            &self.acc_new,
+            &self.drho_new,
+        );
+        std::mem::swap(&mut self.acc, &mut self.acc_new);
+        std::mem::swap(&mut self.drho, &mut self.drho_new);
+        std::mem::swap(&mut self.shift, &mut self.shift_new);
+        if let Some((guard, cause, worst)) = self.check_guards() {
+            let trip = GuardTrip {
+                guard: guard.into(),
+                cause,
+                step: self.steps + 1,
+                t: t_new,
+                particle: worst.map(|k| (self.id[k] as usize, self.pos[k])),
+            };
+            self.restore_backup();
+            return Err(SolverError::Guard(trip));
+        }
+        self.t = t_new;
+        self.steps += 1;
+        self.dt_last = dt;
+        self.pairs_total += pairs;
+        Ok(StepInfo {
+            dt,
+            t: self.t,
+            pairs,
+            u_max: integrate::max_norm(&self.vel),
+        })
+    }
+
+    fn trip(&self, guard: &str, cause: String, worst: Option<usize>) -> SolverError {
+        SolverError::Guard(GuardTrip {
+            guard: guard.into(),
+            cause,
+            step: self.steps,
+            t: self.t,
+            particle: worst.map(|k| (self.id[k] as usize, self.pos[k])),
+        })
+    }
+
+    fn save_backup(&mut self) {
+        let b = &mut self.backup;
+        b.id.clone_from(&self.id);
+        b.pos.clone_from(&self.pos);
+        b.vel.clone_from(&self.vel);
+        b.rho.clone_from(&self.rho);
+        b.mass.clone_from(&self.mass);
+        b.acc.clone_from(&self.acc);
+        b.drho.clone_from(&self.drho);
+        b.shift.clone_from(&self.shift);
+        b.counters = self.counters;
+    }
+
+    fn restore_backup(&mut self) {
+        let b = &self.backup;
+        self.id.clone_from(&b.id);
+        self.pos.clone_from(&b.pos);
+        self.vel.clone_from(&b.vel);
+        self.rho.clone_from(&b.rho);
+        self.mass.clone_from(&b.mass);
+        self.acc.clone_from(&b.acc);
+        self.drho.clone_from(&b.drho);
+        self.shift.clone_from(&b.shift);
+        self.counters = b.counters;
+        self.sort_particles();
+    }
+
+    /// First guard that trips at the current state: (name, cause, worst index).
+    fn check_guards(&self) -> Option<(&'static str, String, Option<usize>)> {
+        let p = &self.params;
+        let n = self.pos.len();
+        let bad = (0..n).into_par_iter().find_first(|&i| {
+            !(self.pos[i].iter().all(|c| c.is_finite())
+                && self.vel[i].iter().all(|c| c.is_finite())
+                && self.rho[i].is_finite())
+        });
+        if let Some(i) = bad {
+            return Some((
+                "non_finite",
+                format!(
+                    "particle {} has a non-finite position, velocity or density",
+                    self.id[i]
+                ),
+                Some(i),
+            ));
+        }
+        let pad = 2.0 * p.h;
+        let out = |i: usize| -> f64 {
+            let x = self.pos[i];
+            (0..3)
+                .map(|k| (p.tank_min[k] - x[k] as f64).max(x[k] as f64 - p.tank_max[k]))
+                .fold(f64::MIN, f64::max)
+        };
+        let (wi, wo) = (0..n)
+            .into_par_iter()
+            .map(|i| (i, out(i)))
+            .reduce(|| (0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
+        if wo > pad {
+            return Some((
+                "leak",
+                format!(
+                    "particle {} is {wo:.4} m outside the tank box (limit 2h = {pad:.4} m)",
+                    self.id[wi]
+                ),
+                Some(wi),
+            ));
+        }
+        let (di, dv) = (0..n)
+            .into_par_iter()
+            .map(|i| (i, (self.rho[i] as f64).abs()))
+            .reduce(|| (0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+        let dev = dv / p.rho0;
+        if dev > p.max_density_deviation {
+            return Some((
+                "density",
+                format!(
+                    "density deviation {:.2} % > {:.2} %",
+                    100.0 * dev,
+                    100.0 * p.max_density_deviation
+                ),
+                Some(di),
+            ));
+        }
+        let (ni, nv) = (0..n)
+            .into_par_iter()
+            .map(|i| (i, self.neighbours[i]))
+            .reduce(|| (0, 0), |a, b| if b.1 > a.1 { b } else { a });
+        if nv as usize > p.max_neighbours {
+            return Some((
+                "neighbours",
+                format!("{nv} fluid neighbours > budget {}", p.max_neighbours),
+                Some(ni),
+            ));
+        }
+        None
+    }
+
+    /// Pressure force (+ no-slip shear) and moment about the pivot on the
+    /// tank, tank frame, at the current state.
+    pub fn loads(&self) -> Loads {
+        let p = &self.params;
+        let frame = self
+            .last_frame
+            .unwrap_or_else(|| FrameState::at_rest(self.t));
+        let fr = FrameAcc::new(&frame, p.gravity, p.pivot);
+        let env = self.env();
+        let view = self.view();
+        let w = &self.walls;
+        let o = p.pivot;
+        let (force, moment) = (0..w.len())
+            .into_par_iter()
+            .map(|e| {
+                let pb = passes::wall_pressure::element(&env, &view, &fr, e) as f64;
+                let c = w.centroid[e];
+                let s = w.area[e] as f64;
+                let f = [
+                    pb * w.normal[e][0] as f64 * s,
+                    pb * w.normal[e][1] as f64 * s,
+                    pb * w.normal[e][2] as f64 * s,
+                ];
+                (f, moment_of(c, o, f))
+            })
+            .reduce(|| ([0.0; 3], [0.0; 3]), add_pair);
+        let mut l = Loads { force, moment };
+        if p.wall == WallSlip::NoSlip && self.rates_valid {
+            let mu = p.mu as f32;
+            let (fs, ms) = (0..self.pos.len())
+                .into_par_iter()
+                .map(|i| {
+                    let x = self.pos[i];
+                    let u = self.vel[i];
+                    let scale_i = self.mass[i] / ((p.rho0 as f32 + self.rho[i]) * self.gamma[i]);
+                    let mut acc = ([0.0; 3], [0.0; 3]);
+                    self.grid.for_ranges(self.sort.cell[i], &w.start, |a, b| {
+                        for e in a..b {
+                            let r = passes::sub(w.centroid[e], x);
+                            let r2 = passes::dot(r, r);
+                            if r2 >= env.k.support2 {
+                                continue;
+                            }
+                            let n = w.normal[e];
+                            let un = passes::dot(u, n);
+                            let d = passes::dot(r, n).abs().max(env.dr);
+                            let ws = env.k.w(r2.sqrt()) * w.area[e];
+                            let k = 2.0 * mu * ws / d * scale_i;
+                            let f = [
+                                (k * (u[0] - un * n[0])) as f64,
+                                (k * (u[1] - un * n[1])) as f64,
+                                (k * (u[2] - un * n[2])) as f64,
+                            ];
+                            acc = add_pair(acc, (f, moment_of(w.centroid[e], o, f)));
+                        }
+                    });
+                    acc
+                })
+                .reduce(|| ([0.0; 3], [0.0; 3]), add_pair);
+            for k in 0..3 {
+                l.force[k] += fs[k];
+                l.moment[k] += ms[k];
+            }
+        }
+        l
+    }
+
+    fn view(&self) -> FluidView<'_> {
+        FluidView {
+            pos: &self.pos,
+            vel: &self.vel,
+            rho: &self.rho,
+            mass: &self.mass,
+            cell: &self.sort.cell,
+            start: &self.sort.start,
+        }
+    }
+
+    fn potential_world(&self, frame: &FrameState) -> f64 {
+        let p = &self.params;
+        let r = frame.rotation;
+        let o = p.pivot;
+        let d = frame.displacement;
+        let g = p.gravity;
+        (0..self.pos.len())
+            .into_par_iter()
+            .map(|i| {
+                let x = self.pos[i];
+                let rel = [x[0] as f64 - o[0], x[1] as f64 - o[1], x[2] as f64 - o[2]];
+                let mut e = 0.0;
+                for k in 0..3 {
+                    let xw = r[k][0] * rel[0] + r[k][1] * rel[1] + r[k][2] * rel[2] + o[k] + d[k];
+                    e -= self.mass[i] as f64 * g[k] * xw;
+                }
+                e
+            })
+            .sum()
+    }
+
+    /// Kinetic energy relative to the tank and potential energy in the
+    /// world frame (`x_world = R (x - O) + O + d`, O the pivot), relative
+    /// to the start.
+    pub fn energies(&self, frame: &FrameState) -> Energies {
+        let kinetic = (0..self.pos.len())
+            .into_par_iter()
+            .map(|i| 0.5 * self.mass[i] as f64 * passes::dot(self.vel[i], self.vel[i]) as f64)
+            .sum();
+        Energies {
+            kinetic,
+            potential: self.potential_world(frame) - self.potential_ref,
+        }
+    }
+
+    fn to_case_order<T: Copy + Default>(&self, v: &[T]) -> Vec<T> {
+        let mut out = vec![T::default(); v.len()];
+        for (k, &i) in self.id.iter().enumerate() {
+            out[i as usize] = v[k];
+        }
+        out
+    }
+
+    /// Per-particle fields in the case file's order.
+    pub fn snapshot(&self) -> Snapshot {
+        let rho0 = self.params.rho0 as f32;
+        let env = self.env();
+        let dens: Vec<f32> = self.rho.iter().map(|r| rho0 + r).collect();
+        let pres: Vec<f32> = self.rho.iter().map(|r| env.pressure(*r)).collect();
+        let opt3 = |v: &Vec<V3>| (!v.is_empty()).then(|| self.to_case_order(v));
+        Snapshot {
+            t: self.t,
+            position: self.to_case_order(&self.pos),
+            velocity: self.to_case_order(&self.vel),
+            density: self.to_case_order(&dens),
+            pressure: self.to_case_order(&pres),
+            mass: self.to_case_order(&self.mass),
+            free_surface: (!self.free_surface.is_empty())
+                .then(|| self.to_case_order(&self.free_surface)),
+            normal: opt3(&self.normal),
+            shifting: opt3(&self.shift),
+        }
+    }
+
+    /// Everything needed to continue exactly.
+    pub fn checkpoint(&self) -> Checkpoint {
+        let rho0 = self.params.rho0 as f32;
+        let rates = if self.rates_valid {
+            (0..self.pos.len())
+                .map(|i| {
+                    let a = self.acc[i];
+                    let s = if self.shift.is_empty() {
+                        [0.0; 3]
+                    } else {
+                        self.shift[i]
+                    };
+                    [a[0], a[1], a[2], self.drho[i], s[0], s[1], s[2]]
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        Checkpoint {
+            t: self.t,
+            steps: self.steps,
+            dt: self.dt_last,
+            counters: self.counters,
+            potential_ref: self.potential_ref,
+            id: self.id.clone(),
+            position: self.pos.clone(),
+            velocity: self.vel.clone(),
+            density: self.rho.iter().map(|r| rho0 + r).collect(),
+            mass: self.mass.clone(),
+            rates,
+            density_excess: self.rho.clone(),
+        }
+    }
+
+    /// Wall pressure per element from the last evaluation, with the
+    /// element's case-file index.
+    pub fn wall_pressure(&self) -> Vec<(u32, f32)> {
+        self.walls
+            .id
+            .iter()
+            .copied()
+            .zip(self.p_wall.iter().copied())
+            .collect()
+    }
+
+    /// Shepard factors from the last evaluation, in the case file's order.
+    pub fn shepard(&self) -> Vec<f32> {
+        self.to_case_order(&self.gamma)
+    }
+
+    /// Whether the plan has a pass (shortcut for tests and reports).
+    pub fn has_pass(&self, kind: PassKind) -> bool {
+        self.plan.has_pass(kind)
+    }
+}
+
+fn moment_of(c: V3, o: [f64; 3], f: [f64; 3]) -> [f64; 3] {
+    let r = [c[0] as f64 - o[0], c[1] as f64 - o[1], c[2] as f64 - o[2]];
+    [
+        r[1] * f[2] - r[2] * f[1],
+        r[2] * f[0] - r[0] * f[2],
+        r[0] * f[1] - r[1] * f[0],
+    ]
+}
+
+fn add_pair(a: ([f64; 3], [f64; 3]), b: ([f64; 3], [f64; 3])) -> ([f64; 3], [f64; 3]) {
+    (
+        [a.0[0] + b.0[0], a.0[1] + b.0[1], a.0[2] + b.0[2]],
+        [a.1[0] + b.1[0], a.1[1] + b.1[1], a.1[2] + b.1[2]],
+    )
+}

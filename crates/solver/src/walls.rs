@@ -1,0 +1,230 @@
+//! Boundary elements (fixed in the tank frame), the geometric Shepard
+//! factor (Calderon-Sanchez et al. 2019) and the solid angle of an element.
+//!
+//! The case file gives each element as centroid, unit normal (out of the
+//! fluid), unit tangent and area, without corners. For the solid angle we
+//! reconstruct (our choice) an equivalent square of side `sqrt(s)` centred on
+//! the centroid, with edges along `t` and `n x t`, and split it into two
+//! triangles for Van Oosterom-Strackee. The square has the element's area,
+//! centroid and plane, so its far field equals the element's exactly; near
+//! the element the error is that of the shape, which stays small for
+//! elements no larger than `dr`.
+
+use crate::kernel::shepard_p;
+use crate::neighbours::{CellSort, Grid};
+use crate::types::SolverError;
+use slosh_case::BoundaryArrays;
+use std::f64::consts::PI;
+
+/// Boundary elements sorted by grid cell, structure of arrays.
+#[derive(Debug, Clone, Default)]
+pub struct Walls {
+    /// Centroids (m).
+    pub centroid: Vec<[f32; 3]>,
+    /// Unit normals out of the fluid.
+    pub normal: Vec<[f32; 3]>,
+    /// Unit tangents.
+    pub tangent: Vec<[f32; 3]>,
+    /// Areas (m^2).
+    pub area: Vec<f32>,
+    /// Boundary group.
+    pub group: Vec<u32>,
+    /// Cell of each element.
+    pub cell: Vec<u32>,
+    /// First element of each cell (`n_cells + 1` entries).
+    pub start: Vec<u32>,
+    /// Index in the case file of each element.
+    pub id: Vec<u32>,
+}
+
+fn unit(v: [f32; 3]) -> Option<[f32; 3]> {
+    let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    if !n.is_finite() || (n - 1.0).abs() > 1e-3 {
+        return None;
+    }
+    Some([v[0] / n, v[1] / n, v[2] / n])
+}
+
+impl Walls {
+    /// Check the case's arrays and bin the elements into `grid`.
+    pub fn new(b: &BoundaryArrays, grid: &Grid) -> Result<Walls, SolverError> {
+        let m = b.centroid.len();
+        for (name, len) in [
+            ("boundary_normal", b.normal.len()),
+            ("boundary_tangent", b.tangent.len()),
+            ("boundary_area", b.area.len()),
+        ] {
+            if len != m {
+                return Err(SolverError::InvalidCase(format!(
+                    "{name} has {len} rows, boundary_centroid has {m}"
+                )));
+            }
+        }
+        let mut normal = Vec::with_capacity(m);
+        let mut tangent = Vec::with_capacity(m);
+        for e in 0..m {
+            let n = unit(b.normal[e]).ok_or_else(|| {
+                SolverError::InvalidCase(format!(
+                    "boundary_normal[{e}] = {:?} is not a unit vector",
+                    b.normal[e]
+                ))
+            })?;
+            let t = unit(b.tangent[e]).ok_or_else(|| {
+                SolverError::InvalidCase(format!(
+                    "boundary_tangent[{e}] = {:?} is not a unit vector",
+                    b.tangent[e]
+                ))
+            })?;
+            let a = b.area[e];
+            if !(a.is_finite() && a > 0.0) || b.centroid[e].iter().any(|c| !c.is_finite()) {
+                return Err(SolverError::InvalidCase(format!(
+                    "boundary element {e}: area {a} or centroid {:?} invalid",
+                    b.centroid[e]
+                )));
+            }
+            normal.push(n);
+            tangent.push(t);
+        }
+        let mut cs = CellSort::new(grid, m);
+        cs.sort(grid, &b.centroid);
+        let pick3 = |v: &[[f32; 3]]| cs.perm.iter().map(|&p| v[p as usize]).collect::<Vec<_>>();
+        let group = if b.group.len() == m {
+            cs.perm.iter().map(|&p| b.group[p as usize]).collect()
+        } else {
+            vec![0; m]
+        };
+        Ok(Walls {
+            centroid: pick3(&b.centroid),
+            normal: pick3(&normal),
+            tangent: pick3(&tangent),
+            area: cs.perm.iter().map(|&p| b.area[p as usize]).collect(),
+            group,
+            id: cs.perm.clone(),
+            cell: cs.cell,
+            start: cs.start,
+        })
+    }
+
+    /// Number of elements.
+    pub fn len(&self) -> usize {
+        self.area.len()
+    }
+
+    /// Whether there are no elements.
+    pub fn is_empty(&self) -> bool {
+        self.area.is_empty()
+    }
+}
+
+type V = [f64; 3];
+#[inline]
+fn sub(a: V, b: V) -> V {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+#[inline]
+fn dot(a: V, b: V) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+#[inline]
+fn cross(a: V, b: V) -> V {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+#[inline]
+fn norm(a: V) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// Solid angle of triangle `(a, b, c)` (corners relative to the viewpoint),
+/// positive when `(b - a) x (c - a)` points away from the viewpoint
+/// (Van Oosterom-Strackee, with atan2).
+pub fn triangle_solid_angle(a: V, b: V, c: V) -> f64 {
+    let (la, lb, lc) = (norm(a), norm(b), norm(c));
+    let num = dot(a, cross(b, c));
+    let den = la * lb * lc + dot(a, b) * lc + dot(a, c) * lb + dot(b, c) * la;
+    2.0 * num.atan2(den)
+}
+
+/// Solid angle of a square element (side `sqrt(area)`, edges along `t` and
+/// `n x t`) seen from `x`, positive when `n` points away from `x`.
+pub fn element_solid_angle(x: V, centroid: V, normal: V, tangent: V, area: f64) -> f64 {
+    // Make the tangent exactly orthogonal to the normal.
+    let t0 = sub(
+        tangent,
+        [
+            normal[0] * dot(tangent, normal),
+            normal[1] * dot(tangent, normal),
+            normal[2] * dot(tangent, normal),
+        ],
+    );
+    let lt = norm(t0);
+    let e1 = [t0[0] / lt, t0[1] / lt, t0[2] / lt];
+    let e2 = cross(normal, e1);
+    let a = 0.5 * area.sqrt();
+    let r = sub(centroid, x);
+    let corner = |s1: f64, s2: f64| {
+        [
+            r[0] + a * (s1 * e1[0] + s2 * e2[0]),
+            r[1] + a * (s1 * e1[1] + s2 * e2[1]),
+            r[2] + a * (s1 * e1[2] + s2 * e2[2]),
+        ]
+    };
+    // Counter-clockwise about n: (e1, e2, n) is right-handed.
+    let c0 = corner(-1.0, -1.0);
+    let c1 = corner(1.0, -1.0);
+    let c2 = corner(1.0, 1.0);
+    let c3 = corner(-1.0, 1.0);
+    triangle_solid_angle(c0, c1, c2) + triangle_solid_angle(c0, c2, c3)
+}
+
+/// Contribution of one element to `gamma_i - 1`:
+/// `(r_b - r_i).n_b P(q)/h^3 s_b - Omega_ib / (4 pi)`.
+pub fn shepard_term(x: V, centroid: V, normal: V, tangent: V, area: f64, h: f64) -> f64 {
+    let r = sub(centroid, x);
+    let q = norm(r) / h;
+    dot(r, normal) * shepard_p(q) / (h * h * h) * area
+        - element_solid_angle(x, centroid, normal, tangent, area) / (4.0 * PI)
+}
+
+/// Geometric Shepard factor at `x` from a list of elements (all of them;
+/// elements beyond `2h` contribute nothing in the continuum limit and can
+/// be left out).
+pub fn shepard_gamma<'a>(x: V, elements: impl Iterator<Item = (V, V, V, f64)> + 'a, h: f64) -> f64 {
+    1.0 + elements
+        .map(|(c, n, t, s)| shepard_term(x, c, n, t, s, h))
+        .sum::<f64>()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn closed_cube_gives_four_pi() {
+        // Six faces of a unit cube seen from an interior point, one square each.
+        let x = [0.1, -0.2, 0.05];
+        let faces = [
+            ([0.5, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+            ([-0.5, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+            ([0.0, 0.5, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]),
+            ([0.0, -0.5, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]),
+            ([0.0, 0.0, 0.5], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]),
+            ([0.0, 0.0, -0.5], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]),
+        ];
+        let s: f64 = faces
+            .iter()
+            .map(|(c, n, t)| element_solid_angle(x, *c, *n, *t, 1.0))
+            .sum();
+        assert!((s - 4.0 * PI).abs() < 1e-12, "{s}");
+        // Outside: zero.
+        let y = [2.0, 0.3, 0.1];
+        let s: f64 = faces
+            .iter()
+            .map(|(c, n, t)| element_solid_angle(y, *c, *n, *t, 1.0))
+            .sum();
+        assert!(s.abs() < 1e-12, "{s}");
+    }
+}
