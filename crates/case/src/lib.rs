@@ -15,3 +15,5 @@ pub mod fsutil;
 pub use fsutil::{write_atomic, AtomicWriter};
 pub mod npz;
 pub use npz::{NpzError, NpzReader, NpzWriter};
+pub mod vtu;
+pub use vtu::{write_points_vtu, write_pvd, VtuField};
