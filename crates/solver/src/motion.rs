@@ -23,10 +23,11 @@
 //!   components), from the spline's analytic derivatives. Before the first
 //!   and after the last row the table's end values are held with zero rates.
 //!
-//! **Displacement convention.** [`FrameState::displacement`] is the vector
-//! `d` with `x_world = R x_tank + d` exactly, i.e. `d = p + u(t) - R p` for a
-//! pivot `p` and a pivot translation `u(t)`; at `t = 0` both frames coincide.
-//! The pivot's own world position is `p + u(t)`.
+//! **Displacement convention.** [`FrameState::displacement`] is the pivot's
+//! displacement `u(t)` in the world frame, so a tank point `x` is at
+//! `x_world = R (x - p) + p + u` for the pivot `p` (as the physics computes
+//! the potential energy); at `t = 0` both frames coincide. With the pivot at
+//! the origin this is `x_world = R x + u`.
 
 use crate::types::{FrameState, SolverError};
 use nalgebra::{Matrix3, Unit, Vector3};
@@ -467,7 +468,6 @@ impl MotionLaw {
         accel: Vector3<f64>,
         angle: f64,
     ) -> FrameState {
-        let d = self.pivot + u - rot * self.pivot;
         let mut rotation = [[0.0; 3]; 3];
         for (i, row) in rotation.iter_mut().enumerate() {
             for (j, v) in row.iter_mut().enumerate() {
@@ -477,7 +477,7 @@ impl MotionLaw {
         FrameState {
             t,
             rotation,
-            displacement: d.into(),
+            displacement: u.into(),
             omega: omega.into(),
             alpha: alpha.into(),
             accel: accel.into(),

@@ -27,9 +27,9 @@ fn rot(fr: &FrameState) -> Matrix3<f64> {
     Matrix3::from_fn(|i, j| fr.rotation[i][j])
 }
 
-/// World position of a tank-fixed point.
-fn world_point(fr: &FrameState, x: Vector3<f64>) -> Vector3<f64> {
-    rot(fr) * x + Vector3::from(fr.displacement)
+/// World position of a tank-fixed point: `R (x - p) + p + d`.
+fn world_point(fr: &FrameState, pivot: Vector3<f64>, x: Vector3<f64>) -> Vector3<f64> {
+    rot(fr) * (x - pivot) + pivot + Vector3::from(fr.displacement)
 }
 
 #[test]
@@ -140,8 +140,9 @@ fn check_rigid_body(law: &MotionLaw, pivot: Vector3<f64>, times: &[f64], scale: 
             pivot,
         ] {
             let fr = law.frame(t);
-            let acc_fd = (world_point(&law.frame(t + h), x) - 2.0 * world_point(&fr, x)
-                + world_point(&law.frame(t - h), x))
+            let acc_fd = (world_point(&law.frame(t + h), pivot, x)
+                - 2.0 * world_point(&fr, pivot, x)
+                + world_point(&law.frame(t - h), pivot, x))
                 / (h * h);
             let r = x - pivot;
             let om = Vector3::from(fr.omega);
@@ -155,10 +156,11 @@ fn check_rigid_body(law: &MotionLaw, pivot: Vector3<f64>, times: &[f64], scale: 
             );
             // Velocity: X' = R (u_O + omega x r) with the pivot velocity from
             // the pivot's world path.
-            let vel_fd =
-                (world_point(&law.frame(t + h), x) - world_point(&law.frame(t - h), x)) / (2.0 * h);
-            let vp = (world_point(&law.frame(t + h), pivot)
-                - world_point(&law.frame(t - h), pivot))
+            let vel_fd = (world_point(&law.frame(t + h), pivot, x)
+                - world_point(&law.frame(t - h), pivot, x))
+                / (2.0 * h);
+            let vp = (world_point(&law.frame(t + h), pivot, pivot)
+                - world_point(&law.frame(t - h), pivot, pivot))
                 / (2.0 * h);
             let vel = vp + rot(&fr) * om.cross(&r);
             assert!((vel - vel_fd).norm() < 1e-7 * scale.sqrt() + 1e-8);
@@ -191,7 +193,7 @@ fn combined_rotation_translation_is_rigid_motion() {
     let law = MotionLaw::from_scene(&m, Path::new(".")).unwrap();
     // The pivot stays on its translation path p + u(t).
     let fr = law.frame(0.2 + (0.25 + 1.0 - 0.125) / 1.3);
-    let pw = world_point(&fr, pivot);
+    let pw = world_point(&fr, pivot, pivot);
     // At that time the translation phase is pi/2 + 2 pi: u = amplitude.
     assert!((pw - pivot - Vector3::new(0.02, -0.01, 0.03)).norm() < 1e-12);
     let times: Vec<f64> = (0..60).map(|k| 0.01 + k as f64 * 0.073).collect();
