@@ -5,6 +5,9 @@
 //! sorting half-edges (no hash maps), so a 1M-triangle mesh is analysed in a
 //! fraction of a second.
 
+// Index loops over small fixed arrays and parallel arrays read best as such.
+#![allow(clippy::needless_range_loop)]
+
 use crate::error::{GeomError, Result};
 use crate::mesh::{Aabb, Mesh, Units};
 use crate::sdf::{cross, dot, norm, sub};
@@ -717,11 +720,11 @@ impl Mesh {
         }
         let mut flip_comp = vec![false; nc];
         for c in 0..nc {
-            let want_positive = depth[c] % 2 == 0;
+            let want_positive = depth[c].is_multiple_of(2);
             flip_comp[c] = (vol[c] > 0.0) != want_positive;
             if !closed[c] {
                 report.open_components += 1;
-            } else if depth[c] % 2 == 1 {
+            } else if !depth[c].is_multiple_of(2) {
                 report.nested_components += 1;
             }
         }

@@ -9,6 +9,9 @@
 //! vertical component of the part's area vector. The result is exact for the
 //! polyhedron.
 
+// Index loops over small fixed arrays and parallel arrays read best as such.
+#![allow(clippy::needless_range_loop)]
+
 use crate::error::{GeomError, Result};
 use crate::mesh::Mesh;
 use rayon::prelude::*;
@@ -93,7 +96,7 @@ pub fn level_for_volume(mesh: &Mesh, target_volume: f64, tol: f64) -> Result<f64
     let bb = mesh.bbox();
     let (zlo, zhi) = (bb.min[2], bb.max[2]);
     let total = volume_below(mesh, zhi);
-    if !(total > 0.0) {
+    if total.is_nan() || total <= 0.0 {
         return Err(GeomError::InvalidMesh(format!(
             "the mesh encloses no positive volume ({total:e} m^3): it must be closed and \
              outward-oriented"

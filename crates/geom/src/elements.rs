@@ -7,6 +7,9 @@
 //! the element areas are set to `A / 4^k`: the total area is preserved up to
 //! round-off.
 
+// Index loops over small fixed arrays and parallel arrays read best as such.
+#![allow(clippy::needless_range_loop)]
+
 use crate::error::{GeomError, Result};
 use crate::mesh::Mesh;
 use crate::sdf::{add, cross, dot, norm, scale, sub};
@@ -199,17 +202,50 @@ impl BoundaryElements {
         self.area.is_empty()
     }
 
-    /// Sum of the element areas (m^2).
+    /// Sum of the element areas (m^2), compensated (Neumaier) so that
+    /// millions of elements add up to round-off of the total.
     pub fn total_area(&self) -> f64 {
-        self.area.iter().sum()
+        let mut s = Neumaier::default();
+        self.area.iter().for_each(|&a| s.add(a));
+        s.value()
     }
 
-    /// Sum of `n s` over the elements (m^2): zero for a closed surface.
+    /// Sum of `n s` over the elements (m^2), compensated: zero for a closed
+    /// surface.
     pub fn area_vector_sum(&self) -> [f64; 3] {
-        self.normal
-            .iter()
-            .zip(&self.area)
-            .fold([0.0; 3], |acc, (&n, &s)| add(acc, scale(n, s)))
+        let mut s = [
+            Neumaier::default(),
+            Neumaier::default(),
+            Neumaier::default(),
+        ];
+        for (&n, &a) in self.normal.iter().zip(&self.area) {
+            for k in 0..3 {
+                s[k].add(n[k] * a);
+            }
+        }
+        s.map(|x| x.value())
+    }
+}
+
+/// Neumaier's compensated sum.
+#[derive(Clone, Copy, Default)]
+struct Neumaier {
+    sum: f64,
+    c: f64,
+}
+
+impl Neumaier {
+    fn add(&mut self, x: f64) {
+        let t = self.sum + x;
+        if self.sum.abs() >= x.abs() {
+            self.c += (self.sum - t) + x;
+        } else {
+            self.c += (x - t) + self.sum;
+        }
+        self.sum = t;
+    }
+    fn value(self) -> f64 {
+        self.sum + self.c
     }
 }
 

@@ -9,7 +9,11 @@
 //! 2005) when the mesh is closed and consistently oriented, which is exact
 //! for any point; otherwise from the generalised winding number (Jacobson
 //! et al. 2013), evaluated hierarchically with a second-order far-field
-//! expansion per BVH node (Barill et al. 2018).
+//! expansion per BVH node (Barill et al. 2018; accurate to a few 1e-2,
+//! ample to tell 1 from 0).
+
+// Index loops over small fixed arrays and parallel arrays read best as such.
+#![allow(clippy::needless_range_loop)]
 
 use crate::check::EdgeTable;
 use crate::error::{GeomError, Result};
@@ -173,7 +177,7 @@ const MEDIAN_DEPTH: usize = 40;
 const STACK: usize = 96;
 /// Far-field acceptance of the hierarchical winding number: a subtree is
 /// expanded when the point is farther than `BETA` times its radius.
-const BETA: f64 = 2.5;
+const BETA: f64 = 3.0;
 
 /// A BVH node with the boxes of both children. `count[i] > 0`: child `i` is
 /// a leaf of `count[i]` triangles from slot `child[i]`; `count[i] == 0`:
@@ -296,7 +300,7 @@ impl Builder<'_> {
             });
             m
         };
-        if !(ext[axis] > 0.0) || depth >= MEDIAN_DEPTH {
+        if ext[axis].is_nan() || ext[axis] <= 0.0 || depth >= MEDIAN_DEPTH {
             return s + median(idx);
         }
         // Binned SAH.
