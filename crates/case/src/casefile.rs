@@ -192,7 +192,7 @@ fn check_vec3(path: &Path, array: &str, v: &[[f32; 3]]) -> Result<(), CaseError>
 fn check_unit(path: &Path, array: &str, v: &[[f32; 3]]) -> Result<(), CaseError> {
     for (i, p) in v.iter().enumerate() {
         let len = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-        if !((len - 1.0).abs() <= UNIT_TOLERANCE) {
+        if (len - 1.0).abs().is_nan() || (len - 1.0).abs() > UNIT_TOLERANCE {
             return Err(bad(
                 path,
                 array,

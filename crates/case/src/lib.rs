@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! Scene schema (TOML) and packed case file (NPZ) of slosh.
 //!
 //! - [`scene`]: the schema of `scene.toml`; [`parse`]: reading, checking and

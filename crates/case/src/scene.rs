@@ -71,12 +71,15 @@ pub enum Tank {
     /// A cylinder with heads. `length` is the straight shell (tangent line
     /// to tangent line); heads add to it.
     Cylinder {
+        /// Radius of the shell (m).
         radius: f64,
+        /// Length of the straight shell (m).
         length: f64,
         /// `x` (horizontal, the default) or `z` (vertical).
         #[serde(default)]
         axis: Axis,
         #[serde(default)]
+        /// Head shape at both ends.
         heads: Heads,
         /// Crown radius of torispherical heads (default: the diameter).
         #[serde(default)]
@@ -90,16 +93,23 @@ pub enum Tank {
     },
     /// A box `size[0] x size[1] x size[2]` centred on the origin.
     Box {
+        /// Edge lengths along x, y, z (m).
         size: [f64; 3],
         #[serde(default)]
+        /// Internal baffles (plates perpendicular to x).
         baffles: Vec<Baffle>,
     },
     /// A sphere centred on the origin.
-    Sphere { radius: f64 },
+    Sphere {
+        /// Radius (m).
+        radius: f64,
+    },
     /// A closed triangle mesh from a file (STL, OBJ, gmsh MSH).
     Mesh {
+        /// Mesh file (relative paths are taken from the scene file's directory).
         path: PathBuf,
         #[serde(default)]
+        /// Length unit of the file's coordinates.
         units: LengthUnit,
         /// Applied after unit conversion: scale, then rotate (degrees about
         /// x, then y, then z), then translate (m).
@@ -126,7 +136,9 @@ fn default_weld() -> f64 {
 #[serde(rename_all = "snake_case")]
 pub enum Axis {
     #[default]
+    /// Horizontal, along x.
     X,
+    /// Vertical, along z.
     Z,
 }
 
@@ -135,7 +147,9 @@ pub enum Axis {
 #[serde(rename_all = "snake_case")]
 pub enum Heads {
     #[default]
+    /// Flat end plates.
     Flat,
+    /// Half spheres.
     Hemispherical,
     /// 2:1 semi-ellipsoidal (depth = radius / 2).
     Ellipsoidal,
@@ -160,9 +174,13 @@ pub struct Baffle {
 #[serde(rename_all = "lowercase")]
 pub enum LengthUnit {
     #[default]
+    /// Metres.
     M,
+    /// Centimetres.
     Cm,
+    /// Millimetres.
     Mm,
+    /// Inches.
     In,
 }
 
@@ -171,10 +189,13 @@ pub enum LengthUnit {
 #[serde(deny_unknown_fields)]
 pub struct Transform {
     #[serde(default = "one")]
+    /// Uniform scale factor.
     pub scale: f64,
     #[serde(default)]
+    /// Rotation angles about x, y, z (degrees), applied in that order.
     pub rotate_deg: [f64; 3],
     #[serde(default)]
+    /// Translation (m).
     pub translate: [f64; 3],
 }
 
@@ -332,7 +353,9 @@ pub enum Diffusion {
 #[serde(rename_all = "snake_case")]
 pub enum WallSlip {
     #[default]
+    /// Walls exert no tangential stress.
     FreeSlip,
+    /// Fluid sticks to the walls.
     NoSlip,
 }
 
@@ -343,7 +366,9 @@ pub enum Switch {
     /// On when something needs it (shifting, surface tension, an output).
     #[default]
     Auto,
+    /// Always on.
     On,
+    /// Always off.
     Off,
 }
 
@@ -352,6 +377,7 @@ pub enum Switch {
 #[serde(deny_unknown_fields)]
 pub struct Physics {
     #[serde(default)]
+    /// Which diffusive term the continuity equation uses.
     pub diffusion: Diffusion,
     /// δ of the diffusive term.
     #[serde(default = "default_delta")]
@@ -367,6 +393,7 @@ pub struct Physics {
     #[serde(default)]
     pub free_surface: Switch,
     #[serde(default)]
+    /// Wall condition.
     pub wall: WallSlip,
     /// Remove the approaching normal velocity of particles about to cross a wall.
     #[serde(default = "yes")]
@@ -404,10 +431,13 @@ pub struct Motion {
     #[serde(default)]
     pub pivot: [f64; 3],
     #[serde(default)]
+    /// Harmonic rotation about an axis through the pivot.
     pub rotation: Option<Rotation>,
     #[serde(default)]
+    /// Harmonic translation.
     pub translation: Option<Translation>,
     #[serde(default)]
+    /// Motion read from a CSV table (replaces rotation and translation).
     pub table: Option<MotionTable>,
 }
 
@@ -446,10 +476,13 @@ pub struct Translation {
     /// Frequency (Hz).
     pub frequency: f64,
     #[serde(default)]
+    /// Static start `t0` (s).
     pub start: f64,
     #[serde(default)]
+    /// Amplitude ramp length in periods (smooth, from 0 to 1).
     pub ramp_periods: f64,
     #[serde(default)]
+    /// Phase (degrees).
     pub phase_deg: f64,
 }
 
@@ -460,6 +493,7 @@ pub struct Translation {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MotionTable {
+    /// CSV file (relative paths are taken from the scene file's directory).
     pub path: PathBuf,
 }
 

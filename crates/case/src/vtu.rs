@@ -159,7 +159,7 @@ pub fn write_points_vtu(path: &Path, points: &[[f32; 3]], fields: &[VtuField]) -
 
     let mut w = AtomicWriter::create(path)?;
     w.write_all(x.as_bytes())?;
-    let mut block = |w: &mut AtomicWriter, bytes: &[u8]| -> io::Result<()> {
+    let block = |w: &mut AtomicWriter, bytes: &[u8]| -> io::Result<()> {
         w.write_all(&(bytes.len() as u64).to_le_bytes())?;
         w.write_all(bytes)
     };
