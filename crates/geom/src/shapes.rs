@@ -298,22 +298,15 @@ impl Piece {
         }
     }
 
-    /// Points along the piece, start and end included, spaced by at most
-    /// `ds` in arc length.
-    fn sample(&self, ds: f64) -> Vec<(f64, f64)> {
+    /// Point at parameter `s` in `[0, 1]` (start to end, in profile order).
+    fn eval(&self, s: f64) -> (f64, f64) {
         match *self {
             Piece::Line { a0, r0, a1, r1 } => {
-                let n = ((a1 - a0).hypot(r1 - r0) / ds).ceil().max(1.0) as usize;
-                (0..=n)
-                    .map(|i| {
-                        let s = i as f64 / n as f64;
-                        if i == n {
-                            (a1, r1)
-                        } else {
-                            (a0 + s * (a1 - a0), r0 + s * (r1 - r0))
-                        }
-                    })
-                    .collect()
+                if s >= 1.0 {
+                    (a1, r1)
+                } else {
+                    (a0 + s * (a1 - a0), r0 + s * (r1 - r0))
+                }
             }
             Piece::Arc {
                 ca,
@@ -322,32 +315,60 @@ impl Piece {
                 t0,
                 t1,
             } => {
-                let n = (rho * (t1 - t0) / ds).ceil().max(1.0) as usize;
-                (0..=n)
-                    .map(|i| {
-                        let t = t1 - (t1 - t0) * i as f64 / n as f64;
-                        let t = if i == n { t0 } else { t };
-                        (ca + rho * t.cos(), cr + rho * t.sin())
-                    })
-                    .collect()
+                let t = if s >= 1.0 { t0 } else { t1 - (t1 - t0) * s };
+                (ca + rho * t.cos(), cr + rho * t.sin())
             }
             Piece::Ellipse { ca, ea, er } => {
-                // |dP/dt| <= er, so a step of ds / er in t is at most ds long.
-                let n = (er * FRAC_PI_2 / ds).ceil().max(1.0) as usize;
-                (0..=n)
-                    .map(|i| {
-                        let t = FRAC_PI_2 * (1.0 - i as f64 / n as f64);
-                        if i == n {
-                            (ca + ea, 0.0)
-                        } else if i == 0 {
-                            (ca, er)
-                        } else {
-                            (ca + ea * t.cos(), er * t.sin())
-                        }
-                    })
-                    .collect()
+                if s <= 0.0 {
+                    (ca, er)
+                } else if s >= 1.0 {
+                    (ca + ea, 0.0)
+                } else {
+                    let t = FRAC_PI_2 * (1.0 - s);
+                    (ca + ea * t.cos(), er * t.sin())
+                }
             }
         }
+    }
+
+    /// Bound on the speed `|dP/ds|` over the parameter (the length of a
+    /// line or arc; `er pi / 2` for the quarter ellipse).
+    fn speed_bound(&self) -> f64 {
+        match *self {
+            Piece::Line { a0, r0, a1, r1 } => (a1 - a0).hypot(r1 - r0),
+            Piece::Arc { rho, t0, t1, .. } => rho * (t1 - t0),
+            Piece::Ellipse { er, .. } => er * FRAC_PI_2,
+        }
+    }
+
+    /// Points along the piece, start and end included, spaced by at most
+    /// `ds` in arc length; the first step at most `first` (<= ds).
+    fn sample_first(&self, first: f64, ds: f64) -> Vec<(f64, f64)> {
+        let len = self.speed_bound();
+        let mut pts = vec![self.eval(0.0)];
+        let s1 = if first < ds && len > first {
+            let s1 = first / len;
+            pts.push(self.eval(s1));
+            s1
+        } else {
+            0.0
+        };
+        let n = ((1.0 - s1) * len / ds).ceil().max(1.0) as usize;
+        for i in 1..=n {
+            let s = if i == n {
+                1.0
+            } else {
+                s1 + (1.0 - s1) * i as f64 / n as f64
+            };
+            pts.push(self.eval(s));
+        }
+        pts
+    }
+
+    /// Points along the piece, start and end included, spaced by at most
+    /// `ds` in arc length.
+    fn sample(&self, ds: f64) -> Vec<(f64, f64)> {
+        self.sample_first(ds, ds)
     }
 }
 
@@ -1071,17 +1092,16 @@ impl Shape {
         }
     }
 
-    /// Closed, outward-oriented, watertight triangle mesh with edges of
-    /// about `target_size` or shorter (at most the target on shells and
-    /// boxes; up to ~1.32 target on the cross edges joining rings of
-    /// different vertex counts on heads).
+    /// Closed, outward-oriented, watertight triangle mesh with edges no
+    /// longer than `target_size` (by construction; the tests measure it).
     ///
-    /// Bodies of revolution: rings of vertices on the meridian profile
-    /// (profile spacing `<= target sqrt(3)/2`, ring chords `<= target`,
-    /// consecutive rings staggered by half a step), joined ring to ring; rings
-    /// with different vertex counts (on heads) are zipped by angle, so shell
-    /// and heads share their boundary ring and there are no cracks. Poles are
-    /// fans. Groups: `shell`, `head_min`, `head_max` (cylinders), `sphere`.
+    /// Bodies of revolution: rings of vertices on the meridian profile,
+    /// joined ring to ring by a shortest-diagonal strip, so shell and heads
+    /// share their boundary ring and there are no cracks. On the shell the
+    /// profile spacing is `target sqrt(3)/2` and ring chords `target`, with
+    /// consecutive rings staggered by half a step (near-equilateral
+    /// triangles); on heads and spheres, where ring counts change, spacing
+    /// `0.6 target` and chords `0.8 target`. Poles are fans. Groups: `shell`, `head_min`, `head_max` (cylinders), `sphere`.
     /// Boxes: a grid per face with cell sides `<= target / sqrt(2)`, shared
     /// edge vertices, groups `x_min`, `x_max`, `y_min`, ... `z_max`.
     ///
@@ -1111,39 +1131,43 @@ impl Shape {
                 heads,
             } => {
                 let hp = HalfProfile::new(radius, length, heads);
-                let ds = target_size * 0.75f64.sqrt();
-                // Full profile from the -a pole to the +a pole, each point with
-                // the group of the segment that ends at it.
+                // Full profile from the -a pole to the +a pole: (a, r, group
+                // of the segment ending at the point, chord factor).
                 let mut head_pts: Vec<(f64, f64)> = Vec::new();
-                for p in hp.head() {
-                    let s = p.sample(ds);
+                for (k, p) in hp.head().iter().enumerate() {
+                    // The strip next to the shell joins chords of 1 and 0.8
+                    // target (mean offset 0.9): a first step of 0.43 target
+                    // keeps its cross edges within the target.
+                    let first = if k == 0 { FIRST_DS } else { ZIP_DS };
+                    let s = p.sample_first(first * target_size, ZIP_DS * target_size);
                     let skip = usize::from(!head_pts.is_empty());
                     head_pts.extend_from_slice(&s[skip..]);
                 }
                 let (gmin, gshell, gmax) =
                     (b.group("head_min"), b.group("shell"), b.group("head_max"));
-                let mut prof: Vec<(f64, f64, u32)> = Vec::new();
+                let mut prof: Vec<(f64, f64, u32, f64)> = Vec::new();
                 for &(a, r) in head_pts.iter().rev() {
-                    prof.push((-a, r, gmin));
+                    prof.push((-a, r, gmin, ZIP_CHORD));
                 }
                 if length > 0.0 {
+                    // The shell's first ring is the last head_min point.
+                    prof.last_mut().unwrap().3 = SHELL_CHORD;
                     let shell = Piece::Line {
                         a0: -hp.half_len,
                         r0: radius,
                         a1: hp.half_len,
                         r1: radius,
                     };
-                    for &(a, r) in &shell.sample(ds)[1..] {
-                        prof.push((a, r, gshell));
+                    for &(a, r) in &shell.sample(SHELL_DS * target_size)[1..] {
+                        prof.push((a, r, gshell, SHELL_CHORD));
                     }
                 }
                 for &(a, r) in &head_pts[1..] {
-                    prof.push((a, r, gmax));
+                    prof.push((a, r, gmax, ZIP_CHORD));
                 }
                 b.revolve(&prof, axis, target_size);
             }
             Shape::Sphere { radius } => {
-                let ds = target_size * 0.75f64.sqrt();
                 let arc = Piece::Arc {
                     ca: 0.0,
                     cr: 0.0,
@@ -1152,8 +1176,11 @@ impl Shape {
                     t1: PI,
                 };
                 let g = b.group("sphere");
-                let prof: Vec<(f64, f64, u32)> =
-                    arc.sample(ds).into_iter().map(|(a, r)| (a, r, g)).collect();
+                let prof: Vec<(f64, f64, u32, f64)> = arc
+                    .sample(ZIP_DS * target_size)
+                    .into_iter()
+                    .map(|(a, r)| (a, r, g, ZIP_CHORD))
+                    .collect();
                 b.revolve(&prof, CylinderAxis::Z, target_size);
             }
             Shape::Box { size } => b.box_faces(size, target_size / 2f64.sqrt()),
@@ -1194,6 +1221,19 @@ fn from_meridian(axis: CylinderAxis, a: f64, r: f64, t: f64) -> [f64; 3] {
 struct Builder {
     mesh: Mesh,
 }
+
+/// Meridian spacing and ring chord (times the target) on the shell, where
+/// consecutive rings have equal vertex counts and are staggered by half a
+/// step: cross edges are at most `sqrt(ds^2 + (chord / 2)^2) = target`.
+const SHELL_DS: f64 = 0.866_025_403_784_438_6;
+const SHELL_CHORD: f64 = 1.0;
+/// Same on heads, spheres and plates, where ring counts change from ring to
+/// ring and a cross edge may be offset by a whole step of the finer ring:
+/// `sqrt(0.6^2 + 0.8^2) = 1`.
+const ZIP_DS: f64 = 0.6;
+/// First head step after the shell: `sqrt(0.43^2 + 0.9^2) < 1`.
+const FIRST_DS: f64 = 0.43;
+const ZIP_CHORD: f64 = 0.8;
 
 /// A ring of vertices: (vertex index, angle in [0, 2 pi)), ascending.
 type Ring = Vec<(u32, f64)>;
@@ -1261,18 +1301,19 @@ impl Builder {
         }
     }
 
-    /// Surface of revolution of the profile `(a, r, group)` (from a pole at
-    /// `r = 0` to a pole at `r = 0`, `a` running so that the outward normal
-    /// is the profile's left normal).
-    fn revolve(&mut self, prof: &[(f64, f64, u32)], axis: CylinderAxis, target: f64) {
+    /// Surface of revolution of the profile `(a, r, group, chord factor)`
+    /// (from a pole at `r = 0` to a pole at `r = 0`, `a` running so that the
+    /// outward normal is the profile's left normal). A ring of radius `r`
+    /// gets `ceil(2 pi r / (factor target))` vertices (at least 3), so its
+    /// chords are at most `factor * target`.
+    fn revolve(&mut self, prof: &[(f64, f64, u32, f64)], axis: CylinderAxis, target: f64) {
         let rmax = prof.iter().map(|q| q.1).fold(0.0, f64::max);
         let mut prev: Option<Ring> = None;
-        for (k, &(a, r, _)) in prof.iter().enumerate() {
+        for (k, &(a, r, g, c)) in prof.iter().enumerate() {
             let ring: Ring = if r <= 1e-12 * rmax {
                 vec![(self.vertex(from_meridian(axis, a, 0.0, 0.0)), 0.0)]
             } else {
-                let n = ((2.0 * PI * r / target).ceil() as usize).max(3);
-                // n >= 3 keeps the chord 2 r sin(pi/n) <= 2 pi r / n <= target.
+                let n = ((2.0 * PI * r / (c * target)).ceil() as usize).max(3);
                 let off = if k % 2 == 1 { 0.5 } else { 0.0 };
                 (0..n)
                     .map(|j| {
@@ -1282,7 +1323,7 @@ impl Builder {
                     .collect()
             };
             if let Some(p) = prev.as_ref() {
-                self.zipper(p, &ring, prof[k].2);
+                self.zipper(p, &ring, g);
             }
             prev = Some(ring);
         }
@@ -1519,19 +1560,19 @@ impl Tank {
             p[v] = pv;
             p
         };
-        let ds = target_size * 0.75f64.sqrt();
         let h = b.hole_radius;
         match self.outline(&b) {
             PlateOutline::Circle(r) => {
                 // Rings from the outline inwards to the hole (or the centre).
-                let m = (((r - h) / ds).ceil() as usize).max(1);
+                let m = (((r - h) / (ZIP_DS * target_size)).ceil() as usize).max(1);
                 let mut prev: Option<Ring> = None;
                 for i in 0..=m {
                     let rr = r - (r - h) * i as f64 / m as f64;
                     let ring: Ring = if rr <= 0.0 {
                         vec![(bl.vertex(point(0.0, 0.0)), 0.0)]
                     } else {
-                        let n = ((2.0 * PI * rr / target_size).ceil() as usize).max(3);
+                        let n =
+                            ((2.0 * PI * rr / (ZIP_CHORD * target_size)).ceil() as usize).max(3);
                         let off = if i % 2 == 1 { 0.5 } else { 0.0 };
                         (0..n)
                             .map(|j| {

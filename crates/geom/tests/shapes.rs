@@ -514,11 +514,11 @@ fn tessellation_is_closed_outward_and_grouped() {
             let dot = n[0] * grad[0] + n[1] * grad[1] + n[2] * grad[2];
             assert!(dot > 0.0, "{s:?}: triangle {k} points inwards");
         }
-        // Edges: the target on shells and boxes; where rings of different
-        // vertex counts are zipped (heads, poles) a cross edge spans up to
-        // sqrt(ds^2 + chord^2) = 1.32 target (ds = 0.866, chord = 1 target).
+        // Edges: at most the target (the boundary elements refine any
+        // longer triangle 4-fold, so this matters).
         let e = max_edge(&m);
-        assert!(e <= 1.33 * t, "{s:?}: max edge {e} for target {t}");
+        println!("{s:?}: max edge / target = {:.4}", e / t);
+        assert!(e <= t, "{s:?}: max edge {e} for target {t}");
         // Vertices lie on the surface.
         for v in &m.vertices {
             assert!(
@@ -543,6 +543,7 @@ fn tessellated_area_and_volume_converge_at_second_order() {
         let (mut ea, mut ev) = (Vec::new(), Vec::new());
         for &t in &sizes {
             let m = s.tessellate(t).unwrap();
+            assert!(max_edge(&m) <= t, "{s:?}: max edge {} > {t}", max_edge(&m));
             ea.push(rel(m.area(), s.area()));
             ev.push(rel(m.volume(), s.volume()));
         }
@@ -804,7 +805,7 @@ fn baffles_sdf_mesh_and_validation() {
             "baffle {k}: {} vs {exact}",
             bm.area() / 2.0
         );
-        assert!(max_edge(&bm) <= 1.33 * t);
+        assert!(max_edge(&bm) <= t);
     }
     // Box with a holed plate.
     let bt = Tank {
