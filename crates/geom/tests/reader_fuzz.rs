@@ -159,9 +159,13 @@ fn msh22_binary() -> Vec<u8> {
     v
 }
 
+/// An MSH 4.1 element block: entity dimension, entity tag, element type and
+/// the (tag, element) pairs.
+type Block = (i32, i32, i32, Vec<(usize, &'static El)>);
+
 /// Element blocks of MSH 4.1: consecutive elements of one entity and type.
-fn blocks() -> Vec<(i32, i32, i32, Vec<(usize, &'static El)>)> {
-    let mut out: Vec<(i32, i32, i32, Vec<(usize, &El)>)> = Vec::new();
+fn blocks() -> Vec<Block> {
+    let mut out: Vec<Block> = Vec::new();
     for (i, e) in ELEMENTS.iter().enumerate() {
         match out.last_mut() {
             Some(b) if b.0 == e.dim && b.1 == e.entity && b.2 == e.ty => b.3.push((i + 1, e)),

@@ -57,8 +57,28 @@ pub(super) fn parse(bytes: &[u8], path: &Path, notes: &mut Vec<String>) -> Resul
             return parse_binary(bytes, path, notes);
         }
     }
+    let head = &bytes[..bytes.len().min(4096)];
     if starts_with_solid(bytes) {
-        return parse_ascii(bytes, path, notes);
+        // A NUL byte is never in an ASCII STL but nearly always in binary
+        // records (zero coordinates, the attribute count): a binary file
+        // whose header starts with `solid` but whose size is wrong.
+        if !head.contains(&0) {
+            return parse_ascii(bytes, path, notes);
+        }
+    } else if bytes.len() >= HEADER + 4
+        && head
+            .iter()
+            .all(|&b| b.is_ascii_graphic() || b.is_ascii_whitespace())
+    {
+        return Err(GeomError::in_file(
+            path,
+            format!(
+                "not an STL file: it is text that does not start with `solid` (an ASCII STL), \
+                 and its size, {} bytes, is not 84 + 50 n for the count n at byte 80 (a binary \
+                 STL)",
+                bytes.len()
+            ),
+        ));
     }
     parse_binary(bytes, path, notes)
 }
@@ -319,6 +339,23 @@ mod tests {
             .to_string();
         // Triangle 2 starts at 84 + 50; its corner 2 y is at +12+12+4.
         assert!(e.contains(&format!("byte {}", 84 + 50 + 28)), "{e}");
+    }
+
+    #[test]
+    fn truncated_binary_with_solid_header_and_stray_text() {
+        let f = facet([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
+        let b = binary(b"solid from a CAD tool", &[f.clone(), f]);
+        let e = parse(&b[..170], Path::new("cad.stl"), &mut vec![])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("byte 170") && e.contains("184"), "{e}");
+        let text =
+            "this is a text file, long enough to have a header, but it is not a mesh at all. \
+                    none of it is STL.";
+        let e = parse(text.as_bytes(), Path::new("notes.stl"), &mut vec![])
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("notes.stl: not an STL file"), "{e}");
     }
 
     #[test]
