@@ -396,6 +396,28 @@ fn damaged_files_give_located_errors() {
 }
 
 #[test]
+fn wrong_extension_suggests_the_right_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("tank.mesh");
+    std::fs::copy(Path::new(GMSH).join("grotle-tank-2.2-ascii.msh"), &p).unwrap();
+    let e = read_mesh(&p).unwrap_err();
+    assert!(matches!(e, GeomError::Unsupported { .. }), "{e}");
+    let s = e.to_string();
+    assert!(
+        s.contains("tank.mesh") && s.contains("`.mesh`") && s.contains("*.msh"),
+        "{s}"
+    );
+    // An OBJ named .stl is refused, naming what it is.
+    let p = dir.path().join("box.stl");
+    std::fs::copy(Path::new(MESHES).join("splishsplash-UnitBox.obj"), &p).unwrap();
+    let s = read_mesh(&p).unwrap_err().to_string();
+    assert!(
+        s.contains("box.stl") && s.contains("Wavefront OBJ") && s.contains("*.obj"),
+        "{s}"
+    );
+}
+
+#[test]
 fn missing_file_is_an_io_error_naming_it() {
     let e = read_mesh(Path::new("/nonexistent/tank.stl")).unwrap_err();
     assert!(matches!(e, GeomError::Io { .. }));

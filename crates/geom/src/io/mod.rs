@@ -127,8 +127,14 @@ pub fn read_mesh(path: &Path) -> Result<Mesh> {
 /// volume and higher-order elements, degenerate polygons...).
 pub fn read_mesh_with_notes(path: &Path) -> Result<(Mesh, Vec<String>)> {
     if MeshFormat::from_extension(path).is_none() {
-        // Refuse before reading a possibly large file of another kind.
-        return parse_mesh_with_notes(&[], path);
+        // Refuse without reading a possibly large file of another kind: its
+        // first 4 KiB are enough to suggest the right extension.
+        use std::io::Read;
+        let mut head = Vec::new();
+        if let Ok(f) = std::fs::File::open(path) {
+            let _ = f.take(4096).read_to_end(&mut head);
+        }
+        return parse_mesh_with_notes(&head, path);
     }
     let bytes = read_bytes(path)?;
     parse_mesh_with_notes(&bytes, path)
