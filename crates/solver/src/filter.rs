@@ -70,7 +70,7 @@ fn interp(t: &[f64], x: &[f64], tq: f64) -> f64 {
 /// return `x` unchanged. Non-finite samples make the output non-finite.
 pub fn lowpass(t: &[f64], x: &[f64], cutoff_hz: f64, taper_hz: f64) -> Vec<f64> {
     let n = x.len().min(t.len());
-    if n < 4 || !(cutoff_hz > 0.0) || !(t[n - 1] > t[0]) {
+    if n < 4 || cutoff_hz.is_nan() || cutoff_hz <= 0.0 || t[n - 1] <= t[0] || t[0].is_nan() {
         return x[..n].to_vec();
     }
     let (t, x) = (&t[..n], &x[..n]);

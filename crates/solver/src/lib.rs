@@ -7,6 +7,7 @@ pub mod filter;
 pub mod output;
 pub mod checkpoint;
 pub mod progress;
+pub mod run;
 pub mod integrate;
 pub mod kernel;
 pub mod neighbours;

@@ -215,7 +215,7 @@ enum Law {
         rotation: Option<RotationLaw>,
         translation: Option<TranslationLaw>,
     },
-    Table(TableLaw),
+    Table(Box<TableLaw>),
 }
 
 /// The tank's prescribed motion, evaluated at any time by [`MotionLaw::frame`].
@@ -293,7 +293,7 @@ impl MotionLaw {
             };
             return Ok(MotionLaw {
                 pivot,
-                law: Law::Table(read_table(&path)?),
+                law: Law::Table(Box::new(read_table(&path)?)),
             });
         }
         let rotation = match &motion.rotation {

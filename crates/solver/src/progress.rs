@@ -124,11 +124,9 @@ impl Progress {
                     }
                 }
             }
-            ProgressMode::Log => {
-                if self.last_log.elapsed() >= self.log_every {
-                    self.last_log = Instant::now();
-                    eprintln!("{}", self.log_line(t, steps, first, dt));
-                }
+            ProgressMode::Log if self.last_log.elapsed() >= self.log_every => {
+                self.last_log = Instant::now();
+                eprintln!("{}", self.log_line(t, steps, first, dt));
             }
             _ => {}
         }

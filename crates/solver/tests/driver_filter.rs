@@ -126,6 +126,7 @@ fn non_uniform_samples_are_resampled() {
 
 #[test]
 fn short_or_degenerate_input_is_returned() {
+    assert!(lowpass(&[], &[], 15.0, 3.0).is_empty());
     assert_eq!(
         lowpass(&[0.0, 1.0, 2.0], &[1.0, 2.0, 3.0], 15.0, 3.0),
         vec![1.0, 2.0, 3.0]

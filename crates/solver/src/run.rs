@@ -1,0 +1,575 @@
+//! The run driver: steps a [`Simulation`] under the scene's motion law to
+//! the end time and writes the run folder.
+//!
+//! Run folder (`RunOptions::out_dir`):
+//!
+//! | file | content |
+//! |---|---|
+//! | `run.json` | [`RunReport`], rewritten atomically at start, at each checkpoint and at the end |
+//! | `scene.toml` | the resolved scene the run was made from |
+//! | `timeseries.csv` | one row per `output.timeseries_interval` (see [`crate::output`]) |
+//! | `timeseries_filtered.csv` | filtered and non-dimensional moments (with `output.loads`) |
+//! | `snapshots/snap_NNNNN.vtu`, `snapshots.pvd` | with `output.snapshot_interval` |
+//! | `checkpoint.npz` | every `checkpoint_interval` wall seconds, on interrupt, on failure and at the end |
+//! | `failed_state.vtu` | the last good state after a guard trip |
+//!
+//! Sampling: row `k` is written after the first step that reaches
+//! `t >= k * timeseries_interval` (k = 0 is the initial state), snapshots
+//! likewise; when a step jumps over several sample times one row is written.
+//!
+//! **Failure convention.** A guard trip is a result, not an error:
+//! [`run_case`] writes the last good state (checkpoint and
+//! `failed_state.vtu`), `run.json` with status `failed`, and returns
+//! `Ok(report)` with [`RunStatus::Failed`]. Callers must check
+//! [`RunStatus::is_success`] (the CLI exits non-zero unless `completed`).
+//! `Err` is returned for everything else: an unusable case or options, a
+//! refused run folder, a file that cannot be written.
+//!
+//! **Interruption.** Ctrl-C (SIGINT) sets a flag (the handler is installed
+//! once per process; a second Ctrl-C exits at once with status 130); the
+//! loop then writes a checkpoint and `run.json` with status `interrupted`.
+//! [`RunOptions::max_steps`] stops the same way. Such a run continues with
+//! [`RunOptions::resume`] and ends as an uninterrupted one would (see
+//! `tests/driver_run.rs`).
+
+use crate::checkpoint::{read_checkpoint, write_checkpoint, DriverState, CHECKPOINT};
+use crate::motion::MotionLaw;
+use crate::output::{
+    io_err, write_filtered, write_snapshot_vtu, MomentScale, OutputPaths, RunReport, RunStatus,
+    SnapshotField, SnapshotWriter, TimeSeriesRow, TimeSeriesWriter, FAILED_STATE, RUN_JSON,
+    SNAPSHOTS_DIR, SNAPSHOTS_PVD, TIMESERIES, TIMESERIES_FILTERED,
+};
+use crate::progress::{Progress, ProgressMode};
+use crate::sim::Simulation;
+use crate::types::{GuardTrip, SolverError, StepInfo};
+use slosh_case::scene::{Scene, Tank};
+use slosh_case::Case;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::OnceLock;
+use std::time::Instant;
+
+/// File name of the scene copy in a run folder.
+pub const SCENE_COPY: &str = "scene.toml";
+
+/// Options of one run besides the case.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOptions {
+    /// The run folder.
+    pub out_dir: PathBuf,
+    /// End time (s), overriding the scene's `time.end` and the motion's default.
+    pub t_end: Option<f64>,
+    /// Replace the outputs of an existing run folder.
+    pub force: bool,
+    /// Continue the run in `out_dir` from its `checkpoint.npz`.
+    pub resume: bool,
+    /// Progress on stderr.
+    pub progress: ProgressMode,
+    /// Wall-clock seconds between checkpoints (default: the scene's
+    /// `output.checkpoint_interval`).
+    pub checkpoint_interval_wall_s: Option<f64>,
+    /// Stop (status `interrupted`, resumable) once the simulation has taken
+    /// this many steps in total.
+    pub max_steps: Option<u64>,
+}
+
+impl RunOptions {
+    /// Defaults: fresh run in `out_dir`, scene end time, automatic progress.
+    pub fn new(out_dir: impl Into<PathBuf>) -> RunOptions {
+        RunOptions {
+            out_dir: out_dir.into(),
+            t_end: None,
+            force: false,
+            resume: false,
+            progress: ProgressMode::Auto,
+            checkpoint_interval_wall_s: None,
+            max_steps: None,
+        }
+    }
+}
+
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+static HANDLER: OnceLock<bool> = OnceLock::new();
+
+/// Install the Ctrl-C handler (once per process). Returns whether this
+/// crate's handler is active; `false` when another handler was installed
+/// first (the run still stops on [`request_interrupt`]).
+pub fn install_interrupt_handler() -> bool {
+    *HANDLER.get_or_init(|| {
+        ctrlc::set_handler(|| {
+            if INTERRUPTED.swap(true, Ordering::SeqCst) {
+                // Second Ctrl-C: the user does not want to wait for the checkpoint.
+                std::process::exit(130);
+            }
+        })
+        .is_ok()
+    })
+}
+
+/// Ask running loops to stop at the next step (as Ctrl-C does).
+pub fn request_interrupt() {
+    INTERRUPTED.store(true, Ordering::SeqCst);
+}
+
+/// Whether an interrupt was requested and not cleared.
+pub fn interrupt_requested() -> bool {
+    INTERRUPTED.load(Ordering::SeqCst)
+}
+
+/// Clear a pending interrupt (e.g. before the next run of a batch).
+pub fn clear_interrupt() {
+    INTERRUPTED.store(false, Ordering::SeqCst);
+}
+
+/// Reference length of the non-dimensional moment: the diameter of a
+/// cylinder or sphere, otherwise the tank's height (bounding box in z).
+pub fn reference_length(case: &Case) -> (f64, &'static str) {
+    match &case.meta.scene.tank {
+        Tank::Cylinder { radius, .. } | Tank::Sphere { radius } => (2.0 * radius, "diameter"),
+        _ => (case.meta.tank_max[2] - case.meta.tank_min[2], "height"),
+    }
+}
+
+/// Outputs a run writes; removed from a folder reused with `force`.
+const OUTPUTS: [&str; 7] = [
+    RUN_JSON,
+    SCENE_COPY,
+    TIMESERIES,
+    TIMESERIES_FILTERED,
+    SNAPSHOTS_PVD,
+    CHECKPOINT,
+    FAILED_STATE,
+];
+
+fn prepare_dir(out: &Path, opts: &RunOptions) -> Result<(), SolverError> {
+    if opts.resume {
+        if !out.join(CHECKPOINT).is_file() {
+            return Err(io_err(
+                out,
+                format!("cannot resume: no {CHECKPOINT} in the run folder"),
+            ));
+        }
+        return Ok(());
+    }
+    if out.exists() {
+        let non_empty = std::fs::read_dir(out)
+            .map_err(|e| io_err(out, e))?
+            .next()
+            .is_some();
+        if non_empty {
+            if !opts.force {
+                return Err(io_err(
+                    out,
+                    "the run folder exists and is not empty; use --force to replace its outputs or --resume to continue",
+                ));
+            }
+            for name in OUTPUTS {
+                let p = out.join(name);
+                if p.is_file() {
+                    std::fs::remove_file(&p).map_err(|e| io_err(&p, e))?;
+                }
+            }
+            let snaps = out.join(SNAPSHOTS_DIR);
+            if snaps.is_dir() {
+                std::fs::remove_dir_all(&snaps).map_err(|e| io_err(&snaps, e))?;
+            }
+        }
+    }
+    std::fs::create_dir_all(out).map_err(|e| io_err(out, e))
+}
+
+/// Folder to resolve a relative motion-table path against: the case's
+/// folder when the table is found there, else the working directory (the
+/// case crate resolves scene paths against the scene's folder at seeding).
+fn motion_dir(scene: &Scene, case_dir: &Path) -> PathBuf {
+    if let Some(t) = &scene.motion.table {
+        if t.path.is_relative() && !case_dir.join(&t.path).exists() {
+            return PathBuf::from(".");
+        }
+    }
+    case_dir.to_path_buf()
+}
+
+fn positive(name: &str, v: f64) -> Result<f64, SolverError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(SolverError::InvalidCase(format!(
+            "{name} must be a positive number, got {v}"
+        )))
+    }
+}
+
+/// Everything the loop writes, with its bookkeeping.
+struct Driver<'a> {
+    case: &'a Case,
+    out: PathBuf,
+    law: MotionLaw,
+    sim: Simulation,
+    ts: TimeSeriesWriter,
+    snaps: Option<SnapshotWriter>,
+    state: DriverState,
+    report: RunReport,
+    ts_interval: f64,
+    snap_interval: Option<f64>,
+    loads: bool,
+    energies: bool,
+    session_start: Instant,
+    wall_before: f64,
+    loop_wall: f64,
+    loop_steps: u64,
+    loop_pairs: u64,
+}
+
+/// Index of the first sample time `k * interval` strictly after `t`
+/// (tolerant to rounding of `t`).
+fn next_index(t: f64, interval: f64) -> u64 {
+    let x = t / interval;
+    (x + 1e-9 * x.abs().max(1.0)).floor().max(0.0) as u64 + 1
+}
+
+/// Whether sample `k` is due at time `t`.
+fn due(t: f64, k: u64, interval: f64) -> bool {
+    t >= k as f64 * interval - 1e-9 * interval
+}
+
+impl Driver<'_> {
+    fn row(&mut self, info: Option<&StepInfo>) -> Result<(), SolverError> {
+        let t = self.sim.time();
+        let frame = self.law.frame(t);
+        let u_max = match info {
+            Some(i) => i.u_max,
+            None => self
+                .case
+                .fluid
+                .velocity
+                .iter()
+                .map(|v| ((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) as f64).sqrt())
+                .fold(0.0, f64::max),
+        };
+        let row = TimeSeriesRow {
+            t,
+            angle: frame.angle,
+            rotation: frame.rotation,
+            loads: self.loads.then(|| self.sim.loads()),
+            energies: self.energies.then(|| self.sim.energies(&frame)),
+            dt: info.map_or(0.0, |i| i.dt),
+            u_max,
+            counters: self.sim.counters(),
+        };
+        self.ts.write_row(&row)?;
+        self.state.rows = self.ts.rows();
+        self.state.next_row = next_index(t, self.ts_interval);
+        Ok(())
+    }
+
+    fn snapshot(&mut self) -> Result<(), SolverError> {
+        let (Some(w), Some(iv)) = (&mut self.snaps, self.snap_interval) else {
+            return Ok(());
+        };
+        let snap = self.sim.snapshot();
+        let rel = w.write(&snap)?;
+        self.state.snapshots.push(rel);
+        self.state.snapshot_t.push(snap.t);
+        self.state.next_snapshot = next_index(snap.t, iv);
+        Ok(())
+    }
+
+    fn outputs_after_step(&mut self, info: &StepInfo) -> Result<(), SolverError> {
+        let t = self.sim.time();
+        if due(t, self.state.next_row, self.ts_interval) {
+            self.row(Some(info))?;
+        }
+        if let Some(iv) = self.snap_interval {
+            if due(t, self.state.next_snapshot, iv) {
+                self.snapshot()?;
+            }
+        }
+        Ok(())
+    }
+
+    fn wall_s(&self) -> f64 {
+        self.wall_before + self.session_start.elapsed().as_secs_f64()
+    }
+
+    fn checkpoint(&mut self) -> Result<(), SolverError> {
+        self.state.pairs = self.report.pair_interactions;
+        self.state.wall_s = self.wall_s();
+        let path = self.out.join(CHECKPOINT);
+        write_checkpoint(&path, &self.sim.checkpoint(), &self.state)?;
+        self.report.outputs.checkpoint = Some(CHECKPOINT.into());
+        Ok(())
+    }
+
+    fn update_report(&mut self, status: RunStatus, cause: String) {
+        let r = &mut self.report;
+        r.status = status;
+        r.cause = cause;
+        r.steps = self.sim.steps();
+        r.t = self.sim.time();
+        r.wall_s = self.wall_before + self.session_start.elapsed().as_secs_f64();
+        r.counters = self.sim.counters();
+        if self.loop_wall > 0.0 {
+            r.pair_interactions_per_s = self.loop_pairs as f64 / self.loop_wall;
+            r.particle_steps_per_s =
+                (self.sim.n_particles() as u64 * self.loop_steps) as f64 / self.loop_wall;
+        }
+        r.outputs.snapshots = self.state.snapshots.len();
+        if let Some(w) = &self.snaps {
+            for m in w.missing_fields() {
+                let note = format!(
+                    "output.fields: `{m}` is not computed by this plan; left out of the snapshots"
+                );
+                if !r.warnings.contains(&note) {
+                    r.warnings.push(note);
+                }
+            }
+        }
+    }
+
+    /// Filtered moments and their figures (with loads on).
+    fn filtered(&mut self) -> Result<(), SolverError> {
+        let Some(scale) = self.report.moment_scale.clone() else {
+            return Ok(());
+        };
+        let window = self.law.period().map(|p| 2.0 * p);
+        let fig = write_filtered(
+            &self.out.join(TIMESERIES),
+            &self.out.join(TIMESERIES_FILTERED),
+            self.case.meta.scene.output.filter_cutoff,
+            &scale,
+            window,
+        )?;
+        if fig.is_some() {
+            self.report.outputs.timeseries_filtered = Some(TIMESERIES_FILTERED.into());
+        }
+        self.report.moments = fig;
+        Ok(())
+    }
+
+    fn fail(&mut self, trip: GuardTrip) -> Result<(), SolverError> {
+        // The simulation holds the last good state.
+        self.checkpoint()?;
+        let mut snap = self.sim.snapshot();
+        snap.t = self.sim.time();
+        write_snapshot_vtu(&self.out.join(FAILED_STATE), &snap, &SnapshotField::ALL)?;
+        self.report.outputs.failed_state = Some(FAILED_STATE.into());
+        self.filtered()?;
+        let worst = match trip.particle {
+            Some((i, x)) => format!("; worst particle {i} at ({}, {}, {}) m", x[0], x[1], x[2]),
+            None => String::new(),
+        };
+        let cause = format!(
+            "guard `{}` tripped at step {} (t = {:.6} s): {}{worst}",
+            trip.guard, trip.step, trip.t, trip.cause
+        );
+        self.report.failure = Some(trip);
+        self.update_report(RunStatus::Failed, cause);
+        self.report.write(&self.out)
+    }
+}
+
+/// Run (or resume) `case` into `opts.out_dir`; see the module docs for the
+/// folder, the failure convention and interruption. `case_dir` is the
+/// folder of the case file (relative motion-table paths are looked up
+/// there first). End time: `opts.t_end`, else `time.end`, else the motion
+/// law's default, else 1 s. Prints nothing but progress on stderr.
+pub fn run_case(case: &Case, case_dir: &Path, opts: &RunOptions) -> Result<RunReport, SolverError> {
+    let scene = &case.meta.scene;
+    let out = opts.out_dir.clone();
+    let law = MotionLaw::from_scene(&scene.motion, &motion_dir(scene, case_dir))?;
+    let t_end = opts
+        .t_end
+        .or(scene.time.end)
+        .or(law.default_end_time())
+        .unwrap_or(1.0);
+    if !t_end.is_finite() {
+        return Err(SolverError::InvalidCase(format!(
+            "end time must be finite, got {t_end}"
+        )));
+    }
+    let ts_interval = positive(
+        "output.timeseries_interval",
+        scene.output.timeseries_interval,
+    )?;
+    let snap_interval = scene
+        .output
+        .snapshot_interval
+        .map(|v| positive("output.snapshot_interval", v))
+        .transpose()?;
+    let ck_interval = positive(
+        "checkpoint interval",
+        opts.checkpoint_interval_wall_s
+            .unwrap_or(scene.output.checkpoint_interval),
+    )?;
+    let fields = SnapshotField::parse_list(&scene.output.fields)?;
+    let scene_text = scene
+        .to_toml_string()
+        .map_err(|e| io_err(&out.join(SCENE_COPY), e))?;
+    let (loads, energies) = (scene.output.loads, scene.output.energies);
+
+    prepare_dir(&out, opts)?;
+    let scene_path = out.join(SCENE_COPY);
+    let (sim, mut state, ts) = if opts.resume {
+        let old = std::fs::read_to_string(&scene_path).map_err(|e| io_err(&scene_path, e))?;
+        if old != scene_text {
+            return Err(SolverError::InvalidCase(format!(
+                "{}: the run folder was made from a different scene than this case's; run it afresh elsewhere",
+                scene_path.display()
+            )));
+        }
+        let (ck, mut state) = read_checkpoint(&out.join(CHECKPOINT))?;
+        let sim = Simulation::from_checkpoint(case, &ck)?;
+        state.resumed += 1;
+        let ts = TimeSeriesWriter::resume(&out.join(TIMESERIES), loads, energies, state.rows)?;
+        (sim, state, ts)
+    } else {
+        slosh_case::fsutil::write_atomic(&scene_path, scene_text.as_bytes())
+            .map_err(|e| io_err(&scene_path, e))?;
+        let sim = Simulation::new(case)?;
+        let ts = TimeSeriesWriter::create(&out.join(TIMESERIES), loads, energies)?;
+        (sim, DriverState::default(), ts)
+    };
+    let snaps = match snap_interval {
+        Some(_) => {
+            let entries: Vec<(f64, String)> = state
+                .snapshot_t
+                .iter()
+                .copied()
+                .zip(state.snapshots.iter().cloned())
+                .collect();
+            Some(SnapshotWriter::new(&out, fields, entries)?)
+        }
+        None => None,
+    };
+    let m_fluid: f64 = case.fluid.mass.iter().map(|&m| m as f64).sum();
+    let (length, length_is) = reference_length(case);
+    let plan = serde_json::to_value(sim.plan()).map_err(|e| io_err(&out.join(RUN_JSON), e))?;
+    let report = RunReport {
+        format: "slosh-run".into(),
+        version: env!("CARGO_PKG_VERSION").into(),
+        scene: scene.name.clone(),
+        status: RunStatus::Running,
+        cause: "running".into(),
+        failure: None,
+        steps: sim.steps(),
+        t: sim.time(),
+        t_end,
+        wall_s: state.wall_s,
+        n_particles: sim.n_particles(),
+        n_elements: sim.n_elements(),
+        pair_interactions: state.pairs,
+        pair_interactions_per_s: 0.0,
+        particle_steps_per_s: 0.0,
+        counters: sim.counters(),
+        plan,
+        moment_scale: loads.then(|| MomentScale::new(m_fluid, length, length_is)),
+        moments: None,
+        outputs: OutputPaths {
+            scene: SCENE_COPY.into(),
+            timeseries: TIMESERIES.into(),
+            snapshots_pvd: snap_interval.map(|_| SNAPSHOTS_PVD.into()),
+            ..Default::default()
+        },
+        resumed: state.resumed,
+        warnings: Vec::new(),
+    };
+    let wall_before = state.wall_s;
+    let fresh = !opts.resume;
+    if fresh {
+        state.next_row = 0;
+        state.next_snapshot = 0;
+    }
+    let mut d = Driver {
+        case,
+        out: out.clone(),
+        law,
+        sim,
+        ts,
+        snaps,
+        state,
+        report,
+        ts_interval,
+        snap_interval,
+        loads,
+        energies,
+        session_start: Instant::now(),
+        wall_before,
+        loop_wall: 0.0,
+        loop_steps: 0,
+        loop_pairs: 0,
+    };
+    if fresh {
+        d.row(None)?;
+        d.snapshot()?;
+    }
+    d.update_report(RunStatus::Running, "running".into());
+    d.report.write(&out)?;
+
+    install_interrupt_handler();
+    let mut progress = Progress::new(opts.progress, &scene.name, d.sim.time(), t_end);
+    let mut last_ck = Instant::now();
+    let loop_start = Instant::now();
+    let tol = 1e-12 * t_end.abs().max(1.0);
+    let (status, cause) = loop {
+        if d.sim.time() >= t_end - tol {
+            break (
+                RunStatus::Completed,
+                format!("reached t = {:.6} s (end {t_end} s)", d.sim.time()),
+            );
+        }
+        if let Some(m) = opts.max_steps {
+            if d.sim.steps() >= m {
+                break (
+                    RunStatus::Interrupted,
+                    format!("stopped after max_steps = {m} at t = {:.6} s", d.sim.time()),
+                );
+            }
+        }
+        if interrupt_requested() {
+            break (
+                RunStatus::Interrupted,
+                format!("interrupted at t = {:.6} s", d.sim.time()),
+            );
+        }
+        let law = &d.law;
+        let step = d.sim.step(&|t| law.frame(t));
+        match step {
+            Ok(info) => {
+                d.loop_steps += 1;
+                d.loop_pairs += info.pairs;
+                d.report.pair_interactions += info.pairs;
+                d.outputs_after_step(&info)?;
+                progress.update(info.t, d.sim.steps(), info.dt);
+                if last_ck.elapsed().as_secs_f64() >= ck_interval {
+                    d.loop_wall = loop_start.elapsed().as_secs_f64();
+                    d.checkpoint()?;
+                    d.update_report(RunStatus::Running, "running".into());
+                    d.report.write(&out)?;
+                    last_ck = Instant::now();
+                }
+            }
+            Err(SolverError::Guard(trip)) => {
+                d.loop_wall = loop_start.elapsed().as_secs_f64();
+                progress.finish("failed", d.sim.time(), d.sim.steps());
+                d.fail(trip)?;
+                return Ok(d.report);
+            }
+            Err(e) => {
+                d.loop_wall = loop_start.elapsed().as_secs_f64();
+                progress.finish("failed", d.sim.time(), d.sim.steps());
+                d.checkpoint()?;
+                d.update_report(RunStatus::Failed, e.to_string());
+                d.report.write(&out)?;
+                return Err(e);
+            }
+        }
+    };
+    d.loop_wall = loop_start.elapsed().as_secs_f64();
+    progress.finish(status.as_str(), d.sim.time(), d.sim.steps());
+    d.checkpoint()?;
+    d.filtered()?;
+    d.update_report(status, cause);
+    d.report.write(&out)?;
+    Ok(d.report)
+}
