@@ -101,8 +101,21 @@ pub(super) fn parse_binary(bytes: &[u8], path: &Path, notes: &mut Vec<String>) -
             ),
         ));
     };
-    let expected = HEADER as u64 + 4 + RECORD as u64 * n;
     let len = bytes.len() as u64;
+    let body_len = len - (HEADER as u64 + 4);
+    let n = if n == 0 && body_len > 0 && body_len % RECORD as u64 == 0 {
+        // Some exporters leave the count at 0; the size says how many.
+        notes.push(format!(
+            "{}: the triangle count at byte 80 is 0 but the file holds {} triangle records; \
+             reading them",
+            path.display(),
+            body_len / RECORD as u64
+        ));
+        body_len / RECORD as u64
+    } else {
+        n
+    };
+    let expected = HEADER as u64 + 4 + RECORD as u64 * n;
     if len < expected {
         let complete = (len - 84) / RECORD as u64;
         return Err(GeomError::at_byte(
@@ -333,12 +346,18 @@ mod tests {
             .to_string();
         assert!(e.contains("t.stl: byte 150") && e.contains("184"), "{e}");
         let g = facet([0.0, 0.0, 0.0], [1.0, f32::NAN, 0.0], [0.0, 1.0, 0.0]);
-        let b = binary(b"x", &[f, g]);
+        let b = binary(b"x", &[f.clone(), g]);
         let e = parse(&b, Path::new("t.stl"), &mut vec![])
             .unwrap_err()
             .to_string();
         // Triangle 2 starts at 84 + 50; its corner 2 y is at +12+12+4.
         assert!(e.contains(&format!("byte {}", 84 + 50 + 28)), "{e}");
+        // A zero count with whole records after the header: read them.
+        let mut b = binary(b"x", &[f.clone(), f]);
+        b[80..84].copy_from_slice(&[0; 4]);
+        let mut notes = vec![];
+        let m = parse(&b, Path::new("t.stl"), &mut notes).unwrap();
+        assert_eq!((m.len(), notes.len()), (2, 1), "{notes:?}");
     }
 
     #[test]
