@@ -181,6 +181,9 @@ fn resume_equals_uninterrupted_run() {
 
     let mut o = opts(&straight);
     o.max_steps = Some(n_steps);
+    // The straight run also writes a wall-clock checkpoint after every
+    // step: writing one must not perturb the run.
+    o.checkpoint_interval_wall_s = Some(1e-9);
     let a = run_case(&case, tmp.path(), &o).unwrap();
     assert_eq!(a.status, RunStatus::Interrupted);
     assert_eq!(a.steps, n_steps);
@@ -318,4 +321,44 @@ fn unstable_case_fails_with_its_cause_and_a_loadable_state() {
     let d = slosh_case::vtu::read_points_vtu(&dir.join("failed_state.vtu")).unwrap();
     assert_eq!(d.points.len(), case.fluid.position.len());
     assert!(d.scalars.iter().any(|s| s.0 == "pressure"));
+}
+
+#[test]
+fn motion_table_is_found_beside_the_case() {
+    // Pitch 2 deg sin(2 pi 3 t) sampled every 5 ms over 0.1 s.
+    let tmp = tempfile::tempdir().unwrap();
+    let mut csv = String::from("t, roll_deg, pitch_deg, yaw_deg, x, y, z\n");
+    for k in 0..=20 {
+        let t = k as f64 * 0.005;
+        csv.push_str(&format!(
+            "{t},0,{},0,0,0,0\n",
+            2.0 * (2.0 * PI * 3.0 * t).sin()
+        ));
+    }
+    std::fs::write(tmp.path().join("pitch.csv"), csv).unwrap();
+    let case = box_case(
+        [0.1, 0.05, 0.1],
+        0.01,
+        0.05,
+        &format!("[motion.table]\npath = \"pitch.csv\"\n[output]\ntimeseries_interval = 0.005\n{LENIENT}"),
+    );
+    let dir = tmp.path().join("run");
+    let mut o = opts(&dir);
+    o.max_steps = Some(15);
+    let rep = run_case(&case, tmp.path(), &o).unwrap();
+    // Default end time: the table's last time.
+    assert_eq!(rep.t_end, 0.1);
+    assert_eq!(rep.status, RunStatus::Interrupted);
+    let ts = read_csv(&dir.join("timeseries.csv")).unwrap();
+    let (t, a) = (ts.column("t").unwrap(), ts.column("angle_deg").unwrap());
+    assert!(t.len() > 2);
+    for (ti, ai) in t.iter().zip(&a) {
+        // Spline of a sine sampled at (2 pi 3 Hz)(5 ms) = 0.094 rad per knot:
+        // interpolation error ~ (5/384) 0.094^4 2 deg ~ 2e-6 deg, plus the
+        // natural end condition near t = 0 (the sine's curvature is 0 there).
+        assert!(
+            (ai - 2.0 * (2.0 * PI * 3.0 * ti).sin()).abs() < 1e-3,
+            "t = {ti}: {ai}"
+        );
+    }
 }
