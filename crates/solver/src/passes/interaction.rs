@@ -25,6 +25,9 @@ use super::{Env, FluidView, FrameAcc, Sym, V3};
 use crate::params::VISCOUS_K;
 use rayon::prelude::*;
 
+/// Whether the wall consistency correction of the pressure force is applied.
+pub const WALL_CORRECTION: bool = true;
+
 /// Scheme constants of the pass.
 #[derive(Debug, Clone, Copy)]
 pub struct Consts {
@@ -148,9 +151,7 @@ pub fn particle(
                     near_surface = true;
                 }
             }
-            if st {
-                super::axpy(&mut col, fv, r);
-            }
+            super::axpy(&mut col, fv, r);
         }
     });
     // The renormalised divergence of n in a second loop, only when sigma > 0,
@@ -174,6 +175,7 @@ pub fn particle(
     // Wall sums.
     let w = env.walls;
     let mut wall_shear = [0f32; 3];
+    let mut nn = [0f32; 6];
     env.grid.for_ranges(f.cell[i], &w.start, |s, e| {
         for b in s..e {
             let r = super::sub(w.centroid[b], xi);
@@ -186,6 +188,12 @@ pub fn particle(
             super::axpy(&mut accp, (p_i + inp.p_b[b]) * ws, n);
             let un = super::dot(ui, n);
             div -= un * ws;
+            nn[0] += n[0] * n[0] * ws;
+            nn[1] += n[1] * n[1] * ws;
+            nn[2] += n[2] * n[2] * ws;
+            nn[3] += n[0] * n[1] * ws;
+            nn[4] += n[0] * n[2] * ws;
+            nn[5] += n[1] * n[2] * ws;
             if c.shifting {
                 super::axpy(&mut sh, ws, n);
             }
@@ -196,6 +204,31 @@ pub fn particle(
             }
         }
     });
+    // Wall consistency correction (our choice): next to a wall the discrete
+    // fluid sum of grad W misses -sum_b W n s by a few per cent, and the
+    // symmetric pressure form turns that into a force 2 p_i E_i, E_i = sum_j
+    // grad W V_j + sum_b W n s, that pulls particles into the wall. Remove
+    // the part of E_i along the wall normals in reach (projector
+    // A (A + mu I)^-1, A = sum_b W s n n^T, mu = tr(A) / 20), so a uniform
+    // pressure exerts no normal force on wall particles while the free
+    // surface and the bulk keep the symmetric form.
+    let tr = nn[0] + nn[1] + nn[2];
+    if tr > 0.0 && WALL_CORRECTION {
+        let wg = inp.wall_gradient[i];
+        let e = [col[0] + wg[0], col[1] + wg[1], col[2] + wg[2]];
+        let mu = 0.05 * tr;
+        let reg = [nn[0] + mu, nn[1] + mu, nn[2] + mu, nn[3], nn[4], nn[5]];
+        let inv = super::sym_inverse_or_identity(&reg, 0.0);
+        let pe = super::sym_mul(&nn, super::sym_mul(&inv, e));
+        super::axpy(&mut accp, -2.0 * p_i, pe);
+        if c.shifting {
+            // Same reason for shifting: the discrete wall completion does not
+            // balance the fluid sum, so keep only the part tangent to the
+            // walls (the wall keeps the normal spacing by itself).
+            let ps = super::sym_mul(&nn, super::sym_mul(&inv, sh));
+            sh = [sh[0] - ps[0], sh[1] - ps[1], sh[2] - ps[2]];
+        }
+    }
     let gamma = inp.gamma[i];
     let inv_rg = 1.0 / (rho_i * gamma);
     let g = fr.at(xi, ui);

@@ -1,0 +1,92 @@
+//! Diagnostic run (ignored): prints the still-box history; EXTRA env var
+//! adds TOML.
+mod common;
+use common::*;
+use slosh_solver::{FrameState, Simulation};
+
+#[test]
+#[ignore]
+fn diag() {
+    let h_fill = 0.1;
+    let dr = h_fill / 8.0;
+    let mut spec = BoxSpec::new([0.15, 0.05, 0.2], dr, h_fill);
+    spec.extra_toml = std::env::var("EXTRA")
+        .unwrap_or_default()
+        .replace("\\n", "\n");
+    let case = box_case(&spec);
+    let mut sim = Simulation::new(&case).unwrap();
+    let frame = |t: f64| FrameState::at_rest(t);
+    let mass: f64 = case.fluid.mass.iter().map(|&m| m as f64).sum();
+    let mut k = 0;
+    let r = run_until(&mut sim, &frame, 1.0, |s, info| {
+        k += 1;
+        if k % 100 == 0 {
+            let sn = s.snapshot();
+            let dmax = sn
+                .density
+                .iter()
+                .map(|d| (d - 1000.0).abs())
+                .fold(0.0, f32::max);
+            eprintln!(
+                "t {:.3} dt {:.2e} umax {:.3e} KE {:.3e} Fz/W {:.4} drho_max {:.2} {:?}",
+                s.time(),
+                info.dt,
+                info.u_max,
+                s.energies(&frame(0.0)).kinetic,
+                -s.loads().force[2] / (mass * 9.81),
+                dmax,
+                s.counters()
+            );
+        }
+    });
+    eprintln!("{r:?}");
+}
+
+#[test]
+#[ignore]
+fn diag_static() {
+    let h_fill = 0.1;
+    let dr = h_fill / 8.0;
+    let mut spec = BoxSpec::new([0.15, 0.05, 0.2], dr, h_fill);
+    spec.extra_toml = format!(
+        "{}\n[time]\nfixed_dt = 1e-7",
+        std::env::var("EXTRA")
+            .unwrap_or_default()
+            .replace("\\n", "\n")
+    );
+    let case = box_case(&spec);
+    let mut sim = Simulation::new(&case).unwrap();
+    let frame = |t: f64| FrameState::at_rest(t);
+    sim.step(&frame).unwrap();
+    let s = sim.snapshot();
+    let gam = sim.shepard();
+    let n0 = case.fluid.position.clone();
+    for layer in 0..8 {
+        let z = -0.1 + (layer as f32 + 0.5) * dr as f32;
+        let mut line = format!("z {z:.4}:");
+        for ix in 0..6 {
+            let x = -0.075 + (ix as f32 + 0.5) * dr as f32;
+            let i = (0..n0.len())
+                .find(|&i| {
+                    (n0[i][2] - z).abs() < 1e-5
+                        && (n0[i][0] - x).abs() < 1e-5
+                        && (n0[i][1] - (-0.025 + 0.5 * dr as f32)).abs() < 1e-5
+                })
+                .unwrap();
+            line += &format!(
+                " [g {:.3} az {:.2} ax {:.2} ay {:.2} dr/dt {:.1}]",
+                gam[i],
+                s.velocity[i][2] / 1e-7,
+                s.velocity[i][0] / 1e-7,
+                s.velocity[i][1] / 1e-7,
+                (s.density[i] - case.fluid.density[i]) / 1e-7
+            );
+        }
+        eprintln!("{line}");
+    }
+    eprintln!(
+        "loads {:?} weight {}",
+        sim.loads(),
+        case.fluid.mass.iter().map(|&m| m as f64).sum::<f64>() * 9.81
+    );
+}

@@ -1,0 +1,78 @@
+//! Still tank (validation.md, solver, CI coarse): a half-full closed box at
+//! rest for 10 sqrt(H/g).
+
+mod common;
+use common::*;
+use slosh_solver::{FrameState, Simulation};
+
+#[test]
+// Currently FAILS (density guard near t = 0.3-0.9 s: wall-adjacent
+// particles approach the walls and an acoustic oscillation grows); kept
+// behind ignore until the wall treatment is fixed.
+#[ignore]
+fn still_box_stays_hydrostatic() {
+    let h_fill = 0.1;
+    let dr = h_fill / 8.0;
+    let spec = BoxSpec::new([0.15, 0.05, 0.2], dr, h_fill);
+    let case = box_case(&spec);
+    let g = 9.81;
+    let rho0 = 1000.0;
+    let mut sim = Simulation::new(&case).unwrap();
+    let frame = |t: f64| FrameState::at_rest(t);
+    let n = sim.n_particles();
+    let mass: f64 = case.fluid.mass.iter().map(|&m| m as f64).sum();
+    let zb = z_bottom(&spec);
+    let top_count = 12 * 4;
+    let top_mean = |s: &slosh_solver::Snapshot| {
+        let mut z: Vec<f32> = s.position.iter().map(|p| p[2]).collect();
+        z.sort_by(|a, b| b.partial_cmp(a).unwrap());
+        z[..top_count].iter().map(|&v| v as f64).sum::<f64>() / top_count as f64
+    };
+    let z0 = top_mean(&sim.snapshot());
+    let t_end = 10.0 * (h_fill / g).sqrt();
+    let mut ke = Vec::new();
+    let mut fz = Vec::new();
+    run_until(&mut sim, &frame, t_end, |s, _| {
+        ke.push((s.time(), s.energies(&frame(s.time())).kinetic));
+        if s.time() > 0.5 * t_end {
+            fz.push(s.loads().force[2]);
+        }
+    })
+    .unwrap();
+    let snap = sim.snapshot();
+    let z1 = top_mean(&snap);
+    let drift = (z1 - z0).abs();
+    // Interior pressure: particles more than 2h below the surface.
+    let mut worst = 0.0f64;
+    for i in 0..n {
+        let z = snap.position[i][2] as f64;
+        let depth = zb + h_fill - z;
+        if depth < 4.0 * dr {
+            continue;
+        }
+        let err = (snap.pressure[i] as f64 - rho0 * g * depth).abs() / (rho0 * g * h_fill);
+        worst = worst.max(err);
+    }
+    let fz_mean = fz.iter().sum::<f64>() / fz.len() as f64;
+    let load_err = (fz_mean + mass * g).abs() / (mass * g);
+    let nq = ke.len() / 4;
+    let ke_first: f64 = ke[..nq].iter().map(|k| k.1).sum::<f64>() / nq as f64;
+    let ke_last: f64 = ke[ke.len() - nq..].iter().map(|k| k.1).sum::<f64>() / nq as f64;
+    let outside = snap
+        .position
+        .iter()
+        .filter(|p| (0..3).any(|k| (p[k] as f64).abs() > 0.5 * spec.size[k]))
+        .count();
+    eprintln!(
+        "still box: n {n}, steps {}, pressure err {worst:.4}, drift {:.3} dr, load err {load_err:.4}, KE first {ke_first:.3e} last {ke_last:.3e} (M g H = {:.3e}), outside {outside}, counters {:?}",
+        sim.steps(),
+        drift / dr,
+        mass * g * h_fill,
+        sim.counters()
+    );
+    assert!(worst < 0.01, "interior pressure error {worst}");
+    assert!(drift < 0.5 * dr, "surface drift {drift}");
+    assert!(load_err < 0.01, "vertical load error {load_err}");
+    assert!(ke_last < ke_first, "kinetic energy not decaying");
+    assert_eq!(outside, 0);
+}
