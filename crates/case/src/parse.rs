@@ -183,7 +183,7 @@ impl Scene {
     /// the file the text came from); relative paths in the scene are kept as
     /// written (see [`Scene::resolve_paths`]).
     pub fn from_toml_str(text: &str, origin: &Path) -> Result<Scene, SceneError> {
-        toml::from_str::<Scene>(text).map_err(|e| {
+        let mut scene = toml::from_str::<Scene>(text).map_err(|e| {
             let message = e.message().trim().to_string();
             let (line, column) = match e.span() {
                 Some(span) => line_column(text, refine_unknown_key(text, span, &message)),
@@ -195,7 +195,14 @@ impl Scene {
                 column,
                 message,
             }
-        })
+        })?;
+        // A `[resolution]` table that gives neither spacing rule keeps the
+        // default rule, as an absent table does.
+        let r = &mut scene.resolution;
+        if r.dr.is_none() && r.particles_across_depth.is_none() {
+            r.particles_across_depth = Resolution::default().particles_across_depth;
+        }
+        Ok(scene)
     }
 
     /// Read and parse a scene file, then resolve its relative paths against
@@ -311,6 +318,9 @@ impl Scene {
         }
         for (i, o) in self.obstacles.iter().enumerate() {
             validate_obstacle(i, o)?;
+        }
+        if let Some((lo, hi)) = self.tank.analytic_bounds() {
+            validate_against_bounds(self, lo, hi)?;
         }
         Ok(())
     }
@@ -429,6 +439,107 @@ fn validate_tank(tank: &Tank) -> Result<(), SceneError> {
         }
     }
     Ok(())
+}
+
+/// Checks of an analytic tank's fill and obstacles against its bounding box.
+fn validate_against_bounds(s: &Scene, lo: [f64; 3], hi: [f64; 3]) -> Result<(), SceneError> {
+    if let Some(level) = s.fill.level {
+        if level <= lo[2] || level >= hi[2] {
+            return Err(invalid(
+                "fill.level",
+                format!(
+                    "must lie strictly between the tank's bottom z = {} and top z = {} (got {level})",
+                    lo[2], hi[2]
+                ),
+            ));
+        }
+    }
+    if let (Some(rlo), Some(rhi)) = (s.fill.region_min, s.fill.region_max) {
+        if (0..3).any(|k| rhi[k] <= lo[k] || rlo[k] >= hi[k]) {
+            return Err(invalid(
+                "fill.region_min",
+                format!(
+                    "the fill region {rlo:?} .. {rhi:?} misses the tank's box {lo:?} .. {hi:?}"
+                ),
+            ));
+        }
+        if let Some(level) = s.fill.level {
+            if level <= rlo[2].max(lo[2]) {
+                return Err(invalid(
+                    "fill.level",
+                    format!("{level} leaves no liquid in the fill region"),
+                ));
+            }
+        }
+    }
+    // Rounding slack for boxes written in decimal (1e-9 of the tank size).
+    let eps = 1e-9 * (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+    for (i, o) in s.obstacles.iter().enumerate() {
+        if (0..3).any(|k| o.min[k] < lo[k] - eps || o.max[k] > hi[k] + eps) {
+            return Err(invalid(
+                format!("obstacles[{i}]"),
+                format!(
+                    "{:?} .. {:?} reaches outside the tank's box {lo:?} .. {hi:?}",
+                    o.min, o.max
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+impl Tank {
+    /// Axial depth of one head of a cylinder of radius `radius` (m): 0 for
+    /// flat heads, `radius` for hemispheres, `radius / 2` for 2:1
+    /// ellipsoids, and `Rc - sqrt((Rc - rk)^2 - (R - rk)^2)` for
+    /// torispherical heads (crown `Rc`, knuckle `rk`, with the defaults
+    /// `2 R` and `0.2 R`). `None` for other shapes.
+    pub fn head_depth(&self) -> Option<f64> {
+        let Tank::Cylinder {
+            radius,
+            heads,
+            crown_radius,
+            knuckle_radius,
+            ..
+        } = self
+        else {
+            return None;
+        };
+        let r = *radius;
+        Some(match heads {
+            Heads::Flat => 0.0,
+            Heads::Hemispherical => r,
+            Heads::Ellipsoidal => 0.5 * r,
+            Heads::Torispherical => {
+                let rc = crown_radius.unwrap_or(2.0 * r);
+                let rk = knuckle_radius.unwrap_or(0.2 * r);
+                rc - ((rc - rk).powi(2) - (r - rk).powi(2)).max(0.0).sqrt()
+            }
+        })
+    }
+
+    /// Bounding box `(min, max)` of an analytic tank in the tank frame (m);
+    /// `None` for a mesh, whose extent is known only once it is read.
+    pub fn analytic_bounds(&self) -> Option<([f64; 3], [f64; 3])> {
+        match self {
+            Tank::Cylinder {
+                radius,
+                length,
+                axis,
+                ..
+            } => {
+                let half = 0.5 * length + self.head_depth().unwrap_or(0.0);
+                let r = *radius;
+                Some(match axis {
+                    Axis::X => ([-half, -r, -r], [half, r, r]),
+                    Axis::Z => ([-r, -r, -half], [r, r, half]),
+                })
+            }
+            Tank::Box { size, .. } => Some((size.map(|x| -0.5 * x), size.map(|x| 0.5 * x))),
+            Tank::Sphere { radius } => Some(([-radius; 3], [*radius; 3])),
+            Tank::Mesh { .. } => None,
+        }
+    }
 }
 
 fn validate_fill(fill: &Fill) -> Result<(), SceneError> {
@@ -1059,6 +1170,132 @@ mod tests {
         for (s, field) in cases {
             assert_eq!(invalid_field(&s), field);
         }
+    }
+
+    #[test]
+    fn integers_are_accepted_for_floats_inside_the_tank() {
+        let s = parse("[tank]\nshape = \"box\"\nsize = [1, 2, 3]\nbaffles = [{ position = 0 }]\n[fill]\nlevel = 0\n").unwrap();
+        assert_eq!(
+            s.tank,
+            Tank::Box {
+                size: [1.0, 2.0, 3.0],
+                baffles: vec![Baffle {
+                    position: 0.0,
+                    hole_radius: 0.0
+                }]
+            }
+        );
+    }
+
+    #[test]
+    fn a_resolution_table_without_a_rule_keeps_the_default_rule() {
+        let s = parse(&format!("{MINIMAL}[resolution]\nh_over_dr = 1.5\n")).unwrap();
+        assert_eq!(s.resolution.particles_across_depth, Some(15.0));
+        assert_eq!(s.resolution.h_over_dr, 1.5);
+        let s = parse(&format!("{MINIMAL}[resolution]\ndr = 0.01\n")).unwrap();
+        assert_eq!(
+            (s.resolution.dr, s.resolution.particles_across_depth),
+            (Some(0.01), None)
+        );
+        s.validate().unwrap();
+    }
+
+    #[test]
+    fn from_file_names_a_missing_file() {
+        let e = Scene::from_file(Path::new("/nonexistent/scene.toml")).unwrap_err();
+        assert!(matches!(e, SceneError::Io { .. }), "{e}");
+        assert!(
+            e.to_string().starts_with("/nonexistent/scene.toml: "),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn head_depths_and_bounds_of_analytic_tanks() {
+        let cyl = |heads, crown: Option<f64>, knuckle: Option<f64>, axis| Tank::Cylinder {
+            radius: 0.5,
+            length: 2.0,
+            axis,
+            heads,
+            crown_radius: crown,
+            knuckle_radius: knuckle,
+            baffles: vec![],
+        };
+        assert_eq!(
+            cyl(Heads::Flat, None, None, Axis::X).head_depth(),
+            Some(0.0)
+        );
+        assert_eq!(
+            cyl(Heads::Hemispherical, None, None, Axis::X).head_depth(),
+            Some(0.5)
+        );
+        assert_eq!(
+            cyl(Heads::Ellipsoidal, None, None, Axis::X).head_depth(),
+            Some(0.25)
+        );
+        // The standard 10 % torispherical (Kloepper) head, crown = D and
+        // knuckle = 0.1 D, is quoted as 0.1935 D deep (handbook figure,
+        // rounded); the zero-thickness geometry gives (2 - sqrt(2.6)) R.
+        let d = cyl(Heads::Torispherical, None, None, Axis::X)
+            .head_depth()
+            .unwrap();
+        assert!((d / 1.0 - 0.1935).abs() < 5e-4, "{d}");
+        assert!((d - (2.0 - 2.6f64.sqrt()) * 0.5).abs() < 1e-12, "{d}");
+        // A crown equal to the radius makes a hemisphere whatever the knuckle.
+        let d = cyl(Heads::Torispherical, Some(0.5), Some(0.1), Axis::X)
+            .head_depth()
+            .unwrap();
+        assert!((d - 0.5).abs() < 1e-12, "{d}");
+        assert_eq!(
+            cyl(Heads::Hemispherical, None, None, Axis::Z).analytic_bounds(),
+            Some(([-0.5, -0.5, -1.5], [0.5, 0.5, 1.5]))
+        );
+        assert_eq!(
+            cyl(Heads::Flat, None, None, Axis::X).analytic_bounds(),
+            Some(([-1.0, -0.5, -0.5], [1.0, 0.5, 0.5]))
+        );
+        assert_eq!(
+            Tank::Box {
+                size: [1.0, 2.0, 4.0],
+                baffles: vec![]
+            }
+            .analytic_bounds(),
+            Some(([-0.5, -1.0, -2.0], [0.5, 1.0, 2.0]))
+        );
+        assert_eq!(
+            Tank::Sphere { radius: 2.0 }.analytic_bounds(),
+            Some(([-2.0; 3], [2.0; 3]))
+        );
+    }
+
+    #[test]
+    fn fill_and_obstacles_are_checked_against_analytic_bounds() {
+        let base = Scene::default_scene(); // cylinder R = 0.175 along x, L = 0.89
+        let mut s = base.clone();
+        s.fill.level = Some(0.175);
+        assert_eq!(invalid_field(&s), "fill.level");
+        s.fill.level = Some(0.17);
+        s.validate().unwrap();
+        let mut s = base.clone();
+        s.obstacles.push(Obstacle {
+            name: None,
+            min: [0.0, -0.05, -0.175],
+            max: [0.1, 0.05, -0.1],
+        });
+        s.validate().unwrap();
+        s.obstacles[0].max[0] = 0.5;
+        assert_eq!(invalid_field(&s), "obstacles[0]");
+        let mut s = base.clone();
+        s.fill = Fill {
+            region_min: Some([1.0, -1.0, -1.0]),
+            region_max: Some([2.0, 1.0, 1.0]),
+            ..Fill::default()
+        };
+        assert_eq!(invalid_field(&s), "fill.region_min");
+        s.fill.region_min = Some([0.0, -1.0, -1.0]);
+        s.validate().unwrap();
+        s.fill.level = Some(-0.2);
+        assert_eq!(invalid_field(&s), "fill.level");
     }
 
     #[test]
