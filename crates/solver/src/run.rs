@@ -25,9 +25,10 @@
 //! `Err` is returned for everything else: an unusable case or options, a
 //! refused run folder, a file that cannot be written.
 //!
-//! **Interruption.** Ctrl-C (SIGINT) sets a flag (the handler is installed
-//! once per process; a second Ctrl-C exits at once with status 130); the
-//! loop then writes a checkpoint and `run.json` with status `interrupted`.
+//! **Interruption.** Ctrl-C (SIGINT), SIGTERM (what Slurm sends at a job's
+//! time limit) and SIGHUP set a flag (the handler is installed once per
+//! process; a second signal exits at once with status 130); the loop then
+//! writes a checkpoint and `run.json` with status `interrupted`.
 //! [`RunOptions::max_steps`] stops the same way. Such a run continues with
 //! [`RunOptions::resume`] and ends as an uninterrupted one would (see
 //! `tests/driver_run.rs`).
@@ -91,7 +92,7 @@ impl RunOptions {
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 static HANDLER: OnceLock<bool> = OnceLock::new();
 
-/// Install the Ctrl-C handler (once per process). Returns whether this
+/// Install the Ctrl-C / SIGTERM / SIGHUP handler (once per process). Returns whether this
 /// crate's handler is active; `false` when another handler was installed
 /// first (the run still stops on [`request_interrupt`]).
 pub fn install_interrupt_handler() -> bool {

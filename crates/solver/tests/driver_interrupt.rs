@@ -6,7 +6,8 @@ use driver_common::box_case;
 use slosh_solver::output::{read_csv, RunStatus};
 use slosh_solver::progress::ProgressMode;
 use slosh_solver::run::{
-    clear_interrupt, interrupt_requested, request_interrupt, run_case, RunOptions,
+    clear_interrupt, install_interrupt_handler, interrupt_requested, request_interrupt, run_case,
+    RunOptions,
 };
 
 #[test]
@@ -52,4 +53,33 @@ fn interrupt_checkpoints_and_resume_completes() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("checkpoint.npz"), "{e}");
+
+    // A real SIGTERM (what Slurm sends at the time limit) mid-run: the
+    // handler turns it into an orderly stop with a checkpoint. Without the
+    // handler the signal would kill this test process.
+    #[cfg(unix)]
+    {
+        assert!(install_interrupt_handler());
+        clear_interrupt();
+        let dir = tmp.path().join("term");
+        let mut o = RunOptions::new(&dir);
+        o.progress = ProgressMode::Quiet;
+        o.t_end = Some(100.0); // far more than the 0.3 s of wall time it gets
+        let pid = std::process::id().to_string();
+        let killer = std::thread::spawn(move || {
+            std::thread::sleep(std::time::Duration::from_millis(300));
+            std::process::Command::new("kill")
+                .args(["-TERM", &pid])
+                .status()
+                .expect("kill runs")
+        });
+        let rep = run_case(&case, tmp.path(), &o).unwrap();
+        assert!(killer.join().unwrap().success());
+        assert_eq!(rep.status, RunStatus::Interrupted, "{}", rep.cause);
+        assert!(rep.steps > 0 && rep.t < 100.0);
+        let (ck, _) =
+            slosh_solver::checkpoint::read_checkpoint(&dir.join("checkpoint.npz")).unwrap();
+        assert_eq!(ck.steps, rep.steps);
+        clear_interrupt();
+    }
 }
