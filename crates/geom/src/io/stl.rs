@@ -103,7 +103,7 @@ pub(super) fn parse_binary(bytes: &[u8], path: &Path, notes: &mut Vec<String>) -
     };
     let len = bytes.len() as u64;
     let body_len = len - (HEADER as u64 + 4);
-    let n = if n == 0 && body_len > 0 && body_len % RECORD as u64 == 0 {
+    let n = if n == 0 && body_len > 0 && body_len.checked_rem(RECORD as u64) == Some(0) {
         // Some exporters leave the count at 0; the size says how many.
         notes.push(format!(
             "{}: the triangle count at byte 80 is 0 but the file holds {} triangle records; \
