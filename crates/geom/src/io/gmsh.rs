@@ -1169,7 +1169,7 @@ fn finish(r: Reader, nodes: Nodes, notes: &mut Vec<String>) -> Result<Mesh> {
     }
     if r.collapsed_quads > 0 {
         notes.push(format!(
-            "{}: {} quadrangles had repeated nodes (degenerate parts dropped)",
+            "{}: {} triangles or quadrangles had repeated nodes (degenerate parts dropped)",
             path.display(),
             r.collapsed_quads
         ));
