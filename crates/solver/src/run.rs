@@ -222,16 +222,19 @@ struct Driver<'a> {
     loop_pairs: u64,
 }
 
-/// Index of the first sample time `k * interval` strictly after `t`
-/// (tolerant to rounding of `t`).
+/// Tolerance, in units of the sampling interval, for a time to count as
+/// having reached a sample time (absorbs rounding of `t / interval`).
+const SAMPLE_EPS: f64 = 1e-9;
+
+/// Index of the first sample time `k * interval` not yet reached at `t`
+/// (the same tolerance as [`due`]).
 fn next_index(t: f64, interval: f64) -> u64 {
-    let x = t / interval;
-    (x + 1e-9 * x.abs().max(1.0)).floor().max(0.0) as u64 + 1
+    ((t / interval + SAMPLE_EPS).floor().max(-1.0) + 1.0) as u64
 }
 
 /// Whether sample `k` is due at time `t`.
 fn due(t: f64, k: u64, interval: f64) -> bool {
-    t >= k as f64 * interval - 1e-9 * interval
+    t / interval >= k as f64 - SAMPLE_EPS
 }
 
 impl Driver<'_> {
@@ -260,7 +263,7 @@ impl Driver<'_> {
         };
         self.ts.write_row(&row)?;
         self.state.rows = self.ts.rows();
-        self.state.next_row = next_index(t, self.ts_interval);
+        self.state.next_row = next_index(t, self.ts_interval).max(self.state.next_row + 1);
         Ok(())
     }
 
@@ -272,7 +275,7 @@ impl Driver<'_> {
         let rel = w.write(&snap)?;
         self.state.snapshots.push(rel);
         self.state.snapshot_t.push(snap.t);
-        self.state.next_snapshot = next_index(snap.t, iv);
+        self.state.next_snapshot = next_index(snap.t, iv).max(self.state.next_snapshot + 1);
         Ok(())
     }
 
@@ -573,4 +576,27 @@ pub fn run_case(case: &Case, case_dir: &Path, opts: &RunOptions) -> Result<RunRe
     d.update_report(status, cause);
     d.report.write(&out)?;
     Ok(d.report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sample_indices_agree_with_due() {
+        // For times around every sample time of a long run, the next index
+        // is the first sample not yet due: no row is skipped or repeated.
+        let iv = 0.01;
+        for k in [0u64, 1, 7, 999, 1000, 6000, 123_456] {
+            for off in [-1e-6, -1e-12, 0.0, 1e-12, 1e-6, 0.5] {
+                let t = (k as f64 + off) * iv;
+                let n = next_index(t, iv);
+                assert!(
+                    n == 0 || due(t, n - 1, iv),
+                    "k={k} off={off}: {n} - 1 not due"
+                );
+                assert!(!due(t, n, iv), "k={k} off={off}: {n} already due");
+            }
+        }
+    }
 }
