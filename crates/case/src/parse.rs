@@ -238,7 +238,7 @@ impl Scene {
     /// The scene as TOML text that [`Scene::from_toml_str`] reads back to an
     /// equal scene.
     pub fn to_toml_string(&self) -> Result<String, SceneError> {
-        toml::to_string_pretty(self).map_err(|e| SceneError::Serialize(e.to_string()))
+        toml::to_string(self).map_err(|e| SceneError::Serialize(e.to_string()))
     }
 
     /// The end time of the run (s): `time.end` when given, else the latest
@@ -892,12 +892,12 @@ fn parse_table(text: &str, path: &Path) -> Result<TableData, SceneError> {
 impl Scene {
     /// The example scene shipped as `assets/default.toml`: the seed's
     /// horizontal cylinder (R = 0.175 m, L = 0.89 m, flat heads) half full of
-    /// water, rolled 3 degrees about `y` at 0.57 Hz, coarse enough
+    /// water, pitched 3 degrees about `y` at 0.57 Hz, coarse enough
     /// (8 particles across the depth) for a short CPU run.
     pub fn default_scene() -> Scene {
         Scene {
             name: "default".into(),
-            description: "Seed tank half full of water, rolled 3 deg at 0.57 Hz (coarse)".into(),
+            description: "Seed tank half full of water, pitched 3 deg at 0.57 Hz (coarse)".into(),
             tank: Tank::Cylinder {
                 radius: 0.175,
                 length: 0.89,
