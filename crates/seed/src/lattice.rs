@@ -1,0 +1,257 @@
+//! Cartesian lattice fill: which lattice points lie at least `margin` inside
+//! the fluid region and below the fill level.
+//!
+//! The test per point is `sdf(p) < -margin && z < level` (and strictly
+//! inside the liquid region box, when there is one). Querying the SDF at
+//! every lattice point is wasteful: a signed distance is 1-Lipschitz, so one
+//! query at the centre `c` of a block of points decides the whole block when
+//! `sdf(c) < -(R + margin)` (all inside) or `sdf(c) >= R - margin` (all out),
+//! `R` the distance from `c` to the block's farthest point. Undecided blocks
+//! are split in eight, down to single points, so queries concentrate in a
+//! layer a few `dr` thick along the wall. A safety margin of `1e-9 dr` on
+//! both block tests keeps rounding from ever deciding a block differently
+//! from the point-by-point test, so [`Search::Coarse`] and
+//! [`Search::BruteForce`] return the same set.
+
+use rayon::prelude::*;
+use slosh_geom::{Aabb, Sdf};
+
+/// A Cartesian lattice: points `first + (i, j, k) dr`, `0 <= i < n[0]`, ...
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lattice {
+    /// The first point (m).
+    pub first: [f64; 3],
+    /// Spacing (m).
+    pub dr: f64,
+    /// Points per axis.
+    pub n: [usize; 3],
+}
+
+impl Lattice {
+    /// The lattice over `bbox` with its first point at `min + dr/2` in each
+    /// direction and points up to `max` (the last at most `dr/2` beyond).
+    pub fn over(bbox: &Aabb, dr: f64) -> Lattice {
+        let size = bbox.size();
+        Lattice {
+            first: [0, 1, 2].map(|k| bbox.min[k] + 0.5 * dr),
+            dr,
+            n: [0, 1, 2].map(|k| ((size[k] / dr).ceil() as usize).max(1)),
+        }
+    }
+
+    /// Point of index `i`.
+    #[inline]
+    pub fn point(&self, i: [usize; 3]) -> [f64; 3] {
+        [0, 1, 2].map(|k| self.first[k] + i[k] as f64 * self.dr)
+    }
+
+    /// Number of lattice points.
+    pub fn len(&self) -> u64 {
+        self.n.iter().map(|&n| n as u64).product()
+    }
+
+    /// True when the lattice has no point.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// What a lattice point must satisfy besides the wall distance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cut {
+    /// Keep points with `sdf < -margin` (m); the seeder uses `dr / 2`.
+    pub margin: f64,
+    /// Keep points with `z < level` (m).
+    pub level: f64,
+    /// Keep points strictly inside this box, when given.
+    pub region: Option<Aabb>,
+}
+
+impl Cut {
+    #[inline]
+    fn accepts_position(&self, p: [f64; 3]) -> bool {
+        p[2] < self.level
+            && self
+                .region
+                .is_none_or(|r| (0..3).all(|k| p[k] > r.min[k] && p[k] < r.max[k]))
+    }
+}
+
+/// How the lattice is searched.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Search {
+    /// Hierarchical block classification (few SDF queries).
+    Coarse,
+    /// One SDF query per lattice point passing the level and region tests
+    /// (reference for tests).
+    BruteForce,
+}
+
+/// The kept points and the work done.
+#[derive(Debug, Clone, Default)]
+pub struct Filled {
+    /// Kept lattice points (m).
+    pub points: Vec<[f64; 3]>,
+    /// Number of SDF evaluations.
+    pub sdf_queries: u64,
+}
+
+/// Points per side of a top-level block (a power of two).
+const BLOCK: usize = 16;
+
+struct Ctx<'a> {
+    sdf: &'a dyn Sdf,
+    lat: &'a Lattice,
+    cut: &'a Cut,
+    eps: f64,
+}
+
+impl Ctx<'_> {
+    /// Block `[lo, hi)` (lattice indices, non-empty in every axis).
+    fn block(&self, lo: [usize; 3], hi: [usize; 3], out: &mut Vec<[f64; 3]>, q: &mut u64) {
+        let pmin = self.lat.point(lo);
+        let pmax = self.lat.point([hi[0] - 1, hi[1] - 1, hi[2] - 1]);
+        if pmin[2] >= self.cut.level {
+            return;
+        }
+        if let Some(r) = &self.cut.region {
+            if (0..3).any(|k| pmax[k] <= r.min[k] || pmin[k] >= r.max[k]) {
+                return;
+            }
+        }
+        let count = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
+        if count <= 2 {
+            self.points(lo, hi, out, q, true);
+            return;
+        }
+        let c = [0, 1, 2].map(|k| 0.5 * (pmin[k] + pmax[k]));
+        let ext = [0, 1, 2].map(|k| 0.5 * (pmax[k] - pmin[k]));
+        let reach = (ext[0] * ext[0] + ext[1] * ext[1] + ext[2] * ext[2]).sqrt();
+        let d = self.sdf.signed_distance(c);
+        *q += 1;
+        let m = self.cut.margin;
+        if d < -(reach + m) - self.eps {
+            self.points(lo, hi, out, q, false);
+            return;
+        }
+        if d >= reach - m + self.eps {
+            return;
+        }
+        // Split every axis longer than one point at its middle.
+        let mid = [0, 1, 2].map(|k| (lo[k] + hi[k]).div_ceil(2));
+        for cz in 0..2 {
+            for cy in 0..2 {
+                for cx in 0..2 {
+                    let sel = [cx, cy, cz];
+                    let mut a = [0; 3];
+                    let mut b = [0; 3];
+                    let mut ok = true;
+                    for k in 0..3 {
+                        if hi[k] - lo[k] == 1 {
+                            if sel[k] == 1 {
+                                ok = false;
+                            }
+                            a[k] = lo[k];
+                            b[k] = hi[k];
+                        } else if sel[k] == 0 {
+                            a[k] = lo[k];
+                            b[k] = mid[k];
+                        } else {
+                            a[k] = mid[k];
+                            b[k] = hi[k];
+                        }
+                    }
+                    if ok {
+                        self.block(a, b, out, q);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Every point of `[lo, hi)` passing the cut; with `query`, also the
+    /// wall test by one SDF query each.
+    fn points(
+        &self,
+        lo: [usize; 3],
+        hi: [usize; 3],
+        out: &mut Vec<[f64; 3]>,
+        q: &mut u64,
+        query: bool,
+    ) {
+        for k in lo[2]..hi[2] {
+            for j in lo[1]..hi[1] {
+                for i in lo[0]..hi[0] {
+                    let p = self.lat.point([i, j, k]);
+                    if !self.cut.accepts_position(p) {
+                        continue;
+                    }
+                    if query {
+                        *q += 1;
+                        if self.sdf.signed_distance(p) >= -self.cut.margin {
+                            continue;
+                        }
+                    }
+                    out.push(p);
+                }
+            }
+        }
+    }
+}
+
+/// Lattice points at least `cut.margin` inside `sdf` and passing `cut`,
+/// searched in parallel (rayon) over blocks of 16^3 points (coarse) or
+/// z-layers (brute force). The order is deterministic.
+pub fn fill(sdf: &dyn Sdf, lat: &Lattice, cut: &Cut, search: Search) -> Filled {
+    let ctx = Ctx {
+        sdf,
+        lat,
+        cut,
+        eps: 1e-9 * lat.dr,
+    };
+    let parts: Vec<(Vec<[f64; 3]>, u64)> = match search {
+        Search::Coarse => {
+            let nb = lat.n.map(|n| n.div_ceil(BLOCK));
+            let blocks: Vec<[usize; 3]> = (0..nb[2])
+                .flat_map(|k| (0..nb[1]).flat_map(move |j| (0..nb[0]).map(move |i| [i, j, k])))
+                .collect();
+            blocks
+                .par_iter()
+                .map(|b| {
+                    let lo = [0, 1, 2].map(|k| b[k] * BLOCK);
+                    let hi = [0, 1, 2].map(|k| ((b[k] + 1) * BLOCK).min(lat.n[k]));
+                    let mut out = Vec::new();
+                    let mut q = 0;
+                    ctx.block(lo, hi, &mut out, &mut q);
+                    (out, q)
+                })
+                .collect()
+        }
+        Search::BruteForce => (0..lat.n[2])
+            .into_par_iter()
+            .map(|k| {
+                let mut out = Vec::new();
+                let mut q = 0;
+                ctx.points(
+                    [0, 0, k],
+                    [lat.n[0], lat.n[1], k + 1],
+                    &mut out,
+                    &mut q,
+                    true,
+                );
+                (out, q)
+            })
+            .collect(),
+    };
+    let total: usize = parts.iter().map(|p| p.0.len()).sum();
+    let mut points = Vec::with_capacity(total);
+    let mut sdf_queries = 0;
+    for (p, q) in parts {
+        points.extend_from_slice(&p);
+        sdf_queries += q;
+    }
+    Filled {
+        points,
+        sdf_queries,
+    }
+}

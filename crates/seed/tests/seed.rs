@@ -1,0 +1,476 @@
+//! Seeding: particle count and mass of the seed's tank, the lattice filter
+//! against a brute-force search, fill fractions, mesh tanks, obstacles,
+//! and refused scenes.
+
+use slosh_case::scene::{Axis, Baffle, Fill, Heads, Obstacle, Resolution, Tank, Transform};
+use slosh_case::Scene;
+use slosh_geom::{Aabb, CylinderAxis, MeshSdf, Sdf, Shape};
+use slosh_seed::{analytic_tank, build_tank, lattice, Cut, Lattice, Search, SeedError};
+use std::f64::consts::PI;
+use std::path::Path;
+
+const R: f64 = 0.175;
+const L: f64 = 0.89;
+
+/// A still scene in the given tank, filled to `fill`, with `n` particles
+/// across the depth.
+fn scene(tank: Tank, fill: Fill, n: f64) -> Scene {
+    let mut s = Scene::default_scene();
+    s.tank = tank;
+    s.fill = fill;
+    s.motion = Default::default();
+    s.resolution = Resolution {
+        dr: None,
+        particles_across_depth: Some(n),
+        ..Resolution::default()
+    };
+    s
+}
+
+fn cylinder(heads: Heads) -> Tank {
+    Tank::Cylinder {
+        radius: R,
+        length: L,
+        axis: Axis::X,
+        heads,
+        crown_radius: None,
+        knuckle_radius: None,
+        baffles: Vec::new(),
+    }
+}
+
+fn level(z: f64) -> Fill {
+    Fill {
+        level: Some(z),
+        ..Fill::default()
+    }
+}
+
+fn fraction(f: f64) -> Fill {
+    Fill {
+        fraction: Some(f),
+        ..Fill::default()
+    }
+}
+
+fn field_of(e: SeedError) -> String {
+    e.field()
+        .map(str::to_string)
+        .unwrap_or_else(|| format!("<{e}>"))
+}
+
+#[test]
+fn seed_tank_half_full_count_mass_and_state() {
+    let s = scene(cylinder(Heads::Flat), level(0.0), 15.0);
+    let (case, report) = slosh_seed::seed(&s, Path::new(".")).unwrap();
+    let m = &case.meta;
+    let dr = R / 15.0;
+    assert!((m.dr - dr).abs() < 1e-15);
+    let n = m.n_fluid;
+    println!(
+        "seed tank, half full, 15 across: {n} particles, {} elements",
+        m.n_boundary
+    );
+    println!("{}", slosh_seed::format_report(&report));
+    // Keeping points dr/2 inside the wall erodes the curved shell by dr/2
+    // (the flat heads are not eroded: the lattice layers start dr/2 from
+    // them): N ~ pi (R - dr/2)^2 / 2 * L / dr^3. The lattice count of a
+    // disc of radius 14.5 dr fluctuates by ~2 % about its area (Gauss
+    // circle problem), hence 4 %.
+    let estimate = PI * (R - 0.5 * dr).powi(2) / 2.0 * L / dr.powi(3);
+    println!(
+        "estimate {estimate:.0}; published 28,074 ({:+.1} %)",
+        100.0 * (n as f64 / 28_074.0 - 1.0)
+    );
+    assert!(
+        ((n as f64) / estimate - 1.0).abs() < 0.04,
+        "{n} vs {estimate}"
+    );
+    // Mass after the volume correction: rho0 x the exact half cylinder
+    // (f32 masses summed in f64: relative error ~1e-7).
+    let exact = PI * R * R * L / 2.0;
+    assert!((m.liquid_volume - exact).abs() < 1e-14 * exact);
+    let total: f64 = case.fluid.mass.iter().map(|&x| x as f64).sum();
+    assert!(
+        (total - 1000.0 * exact).abs() < 1e-3 * 1000.0 * exact,
+        "{total}"
+    );
+    assert!((m.lattice_volume - n as f64 * dr.powi(3)).abs() < 1e-15);
+    // Every particle dr/2 inside the wall and below the level.
+    let shape = Shape::default_tank();
+    for p in &case.fluid.position {
+        let q = [p[0] as f64, p[1] as f64, p[2] as f64];
+        // f32 positions move points by up to 3e-8 m: allow that.
+        assert!(shape.signed_distance(q) < -0.5 * dr + 1e-7, "{q:?}");
+        assert!(q[2] < 0.0);
+    }
+    // Hydrostatic state: c0 = 10 sqrt(g H), H = R; rho = rho0 + rho0 g (0 - z) / c0^2.
+    let c0 = 10.0 * (9.81 * R).sqrt();
+    assert!((m.c0 - c0).abs() < 1e-12 * c0);
+    for (p, &rho) in case
+        .fluid
+        .position
+        .iter()
+        .zip(&case.fluid.density)
+        .take(500)
+    {
+        let expect = 1000.0 * (1.0 + 9.81 * (0.0 - p[2] as f64) / (c0 * c0));
+        assert!((rho as f64 - expect).abs() < 1e-4, "{rho} vs {expect}");
+    }
+    assert!(case.fluid.velocity.is_empty());
+    assert!((m.h - 2.0 * dr).abs() < 1e-15);
+    assert!((report.expected_neighbours - 4.0 / 3.0 * PI * 64.0).abs() < 1e-9);
+    // Resolved scene: dr, level and c0 written back.
+    assert_eq!(m.scene.resolution.dr, Some(m.dr));
+    assert_eq!(m.scene.resolution.particles_across_depth, None);
+    assert_eq!(m.scene.fill.level, Some(0.0));
+    assert_eq!(m.scene.fluid.sound_speed, Some(m.c0));
+    case.check(Path::new("<memory>")).unwrap();
+    // Boundary elements: areas sum to the tessellated wall (which converges
+    // to 2 pi R L + 2 pi R^2 at second order: 0.1 % at this size), and the
+    // divergence theorem sum (c . n) a / 3 gives the enclosed volume.
+    let b = &case.boundary;
+    let area: f64 = b.area.iter().map(|&a| a as f64).sum();
+    let exact_area = 2.0 * PI * R * L + 2.0 * PI * R * R;
+    assert!(
+        (area - exact_area).abs() < 2e-3 * exact_area,
+        "{area} vs {exact_area}"
+    );
+    let vol: f64 = (0..b.area.len())
+        .map(|i| {
+            let (c, nn) = (b.centroid[i], b.normal[i]);
+            (c[0] * nn[0] + c[1] * nn[1] + c[2] * nn[2]) as f64 * b.area[i] as f64 / 3.0
+        })
+        .sum();
+    assert!(
+        (vol - PI * R * R * L).abs() < 5e-3 * PI * R * R * L,
+        "{vol}"
+    );
+    assert_eq!(m.group_names, ["head_min", "shell", "head_max"]);
+}
+
+#[test]
+fn seed_tank_at_dr_0_0111_matches_validation_range() {
+    // validation.md: "a lattice at dr near 0.0111 gives 29,000 to 31,000".
+    let mut s = scene(cylinder(Heads::Flat), level(0.0), 15.0);
+    s.resolution.dr = Some(0.0111);
+    s.resolution.particles_across_depth = None;
+    let (case, _) = slosh_seed::seed(&s, Path::new(".")).unwrap();
+    println!("dr = 0.0111: {} particles", case.meta.n_fluid);
+    assert!((29_000..=31_000).contains(&case.meta.n_fluid));
+}
+
+#[test]
+fn reseeding_the_resolved_scene_gives_the_same_case() {
+    let s = scene(cylinder(Heads::Torispherical), fraction(0.3), 8.0);
+    let (a, _) = slosh_seed::seed(&s, Path::new(".")).unwrap();
+    let (b, _) = slosh_seed::seed(&a.meta.scene, Path::new(".")).unwrap();
+    assert_eq!(a.fluid, b.fluid);
+    assert_eq!(a.boundary, b.boundary);
+    assert_eq!(a.meta.scene, b.meta.scene);
+}
+
+#[test]
+fn coarse_search_equals_brute_force() {
+    // Several tanks: analytic (with baffles), and a mesh SDF.
+    let tori = analytic_tank(&cylinder(Heads::Torispherical)).unwrap();
+    let baffled = analytic_tank(&Tank::Box {
+        size: [0.6, 0.3, 0.25],
+        baffles: vec![
+            Baffle {
+                position: 0.05,
+                hole_radius: 0.04,
+            },
+            Baffle {
+                position: -0.2,
+                hole_radius: 0.0,
+            },
+        ],
+    })
+    .unwrap();
+    let sphere = Shape::Sphere { radius: 0.2 };
+    let mesh = sphere.tessellate(0.02).unwrap();
+    let msdf = MeshSdf::new(&mesh).unwrap();
+    let vertical = Shape::Cylinder {
+        radius: 0.1,
+        length: 0.2,
+        axis: CylinderAxis::Z,
+        heads: slosh_geom::Heads::Ellipsoidal,
+    };
+    let cases: Vec<(&dyn Sdf, Aabb, f64, f64)> = vec![
+        (&tori, tori.bbox(), R / 9.0, 0.05),
+        (&baffled, baffled.bbox(), 0.011, 0.08),
+        (&msdf, mesh.bbox(), 0.013, 0.1),
+        (&vertical, vertical.bbox(), 0.007, 0.1),
+    ];
+    for (sdf, bb, dr, lvl) in cases {
+        let lat = Lattice::over(&bb, dr);
+        let cut = Cut {
+            margin: 0.5 * dr,
+            level: lvl,
+            region: None,
+        };
+        let fast = lattice::fill(sdf, &lat, &cut, Search::Coarse);
+        let slow = lattice::fill(sdf, &lat, &cut, Search::BruteForce);
+        let key = |v: &[[f64; 3]]| {
+            let mut k: Vec<[u64; 3]> = v.iter().map(|p| p.map(f64::to_bits)).collect();
+            k.sort_unstable();
+            k
+        };
+        assert!(!slow.points.is_empty());
+        assert_eq!(key(&fast.points), key(&slow.points));
+        println!(
+            "{} points: {} SDF queries coarse vs {} brute force",
+            slow.points.len(),
+            fast.sdf_queries,
+            slow.sdf_queries
+        );
+        assert!(fast.sdf_queries < slow.sdf_queries);
+    }
+}
+
+#[test]
+fn fill_fractions_on_torispherical_cylinder() {
+    for axis in [Axis::X, Axis::Z] {
+        for f in [0.05, 0.5, 0.95] {
+            let mut t = cylinder(Heads::Torispherical);
+            if let Tank::Cylinder { axis: a, .. } = &mut t {
+                *a = axis;
+            }
+            let s = scene(t.clone(), fraction(f), 6.0);
+            let (case, report) = slosh_seed::seed(&s, Path::new(".")).unwrap();
+            // Check with the geometry layer directly.
+            let shape = analytic_tank(&t).unwrap();
+            let got = shape.volume_below(case.meta.fill_level) / shape.volume();
+            assert!((got - f).abs() <= 1e-6 * f, "{axis:?} {f}: {got}");
+            assert!((report.fill_fraction - f).abs() <= 1e-6 * f);
+            assert_eq!(
+                case.meta.scene.tank,
+                match t {
+                    Tank::Cylinder {
+                        radius,
+                        length,
+                        axis,
+                        heads,
+                        baffles,
+                        ..
+                    } => Tank::Cylinder {
+                        radius,
+                        length,
+                        axis,
+                        heads,
+                        crown_radius: Some(2.0 * R),
+                        knuckle_radius: Some(0.2 * R),
+                        baffles,
+                    },
+                    _ => unreachable!(),
+                }
+            );
+        }
+    }
+}
+
+/// Binary STL of a mesh.
+fn write_stl(path: &Path, mesh: &slosh_geom::Mesh) {
+    let mut b = vec![0u8; 80];
+    b.extend_from_slice(&(mesh.len() as u32).to_le_bytes());
+    for t in 0..mesh.len() {
+        b.extend_from_slice(&[0u8; 12]);
+        for c in mesh.corners(t) {
+            for x in c {
+                b.extend_from_slice(&(x as f32).to_le_bytes());
+            }
+        }
+        b.extend_from_slice(&[0u8; 2]);
+    }
+    std::fs::write(path, b).unwrap();
+}
+
+#[test]
+fn mesh_tank_in_millimetres_with_transform() {
+    let dir = tempfile::tempdir().unwrap();
+    // A sphere of radius 200 mm written in mm, centred at (0, 0, 0), then
+    // scaled by 0.5 and shifted up by 0.3 m: radius 0.1 m at z = 0.3.
+    let mut mesh = Shape::Sphere { radius: 200.0 }.tessellate(10.0).unwrap();
+    let exact_poly = mesh.volume() * 1e-9 * 0.125;
+    mesh.triangles.iter_mut().take(7).for_each(|t| t.swap(1, 2)); // orient repairs these
+    write_stl(&dir.path().join("ball.stl"), &mesh);
+    let tank = Tank::Mesh {
+        path: "ball.stl".into(),
+        units: slosh_case::scene::LengthUnit::Mm,
+        transform: Transform {
+            scale: 0.5,
+            rotate_deg: [10.0, 20.0, 30.0],
+            translate: [0.0, 0.0, 0.3],
+        },
+        orient: true,
+        weld_tolerance: 1e-9,
+    };
+    let s = scene(tank, fraction(0.5), 10.0);
+    let geo = build_tank(&s, dir.path()).unwrap();
+    // STL soups are welded; the polyhedron volume is that of the mesh.
+    let v = geo.volume;
+    assert!(
+        (v - exact_poly).abs() < 1e-6 * exact_poly,
+        "{v} vs {exact_poly}"
+    );
+    assert!((geo.bbox.max[2] - 0.4).abs() < 1e-3 && (geo.bbox.min[2] - 0.2).abs() < 1e-3);
+    assert!(geo.warnings.iter().any(|w| w.contains("re-oriented")));
+    let (case, report) = slosh_seed::seed(&s, dir.path()).unwrap();
+    let m = &case.meta;
+    // Depth at the centre: from the bottom (0.2) to the level (0.3 +- mesh).
+    assert!((m.fill_level - 0.3).abs() < 2e-3, "{}", m.fill_level);
+    assert!((m.dr - (m.fill_level - 0.2) / 10.0).abs() < 2e-4);
+    assert!((m.liquid_volume - 0.5 * v).abs() < 1e-6 * v);
+    let total: f64 = case.fluid.mass.iter().map(|&x| x as f64).sum();
+    assert!((total - 1000.0 * m.liquid_volume).abs() < 1e-3 * total);
+    assert_eq!(m.input_hashes.len(), 1);
+    let hash = &m.input_hashes["ball.stl"];
+    assert_eq!(hash.len(), 64);
+    println!("{}", slosh_seed::format_report(&report));
+    case.check(Path::new("<memory>")).unwrap();
+}
+
+#[test]
+fn obstacle_and_liquid_region_in_a_box() {
+    // A dam-break-like box: liquid column in the x < -0.2 part, an obstacle
+    // on the floor downstream.
+    let tank = Tank::Box {
+        size: [1.0, 0.4, 0.5],
+        baffles: Vec::new(),
+    };
+    let mut s = scene(tank, Fill::default(), 10.0);
+    s.fill.region_min = Some([-0.5, -0.2, -0.25]);
+    s.fill.region_max = Some([-0.2, 0.2, 0.05]);
+    s.resolution = Resolution {
+        dr: Some(0.02),
+        particles_across_depth: None,
+        ..Resolution::default()
+    };
+    s.obstacles.push(Obstacle {
+        name: Some("block".into()),
+        min: [0.2, -0.1, -0.25],
+        max: [0.3, 0.1, -0.1],
+    });
+    s.obstacles.push(Obstacle {
+        name: None,
+        min: [-0.45, -0.05, -0.25],
+        max: [-0.35, 0.05, -0.15],
+    });
+    let (case, _) = slosh_seed::seed(&s, Path::new(".")).unwrap();
+    let m = &case.meta;
+    // Liquid: the region box minus the part of obstacle 1 inside it.
+    let exact = 0.3 * 0.4 * 0.3 - 0.1 * 0.1 * 0.1;
+    assert!(
+        (m.liquid_volume - exact).abs() < 1e-14,
+        "{}",
+        m.liquid_volume
+    );
+    assert!((m.fill_level - 0.05).abs() < 1e-15);
+    let dr = 0.02;
+    for p in &case.fluid.position {
+        let q = [p[0] as f64, p[1] as f64, p[2] as f64];
+        assert!(q[0] < -0.2 && q[2] < 0.05);
+        // dr/2 away from the obstacle inside the region.
+        let o = Aabb {
+            min: [-0.45, -0.05, -0.25],
+            max: [-0.35, 0.05, -0.15],
+        };
+        let d = (0..3)
+            .map(|k| (o.min[k] - q[k]).max(q[k] - o.max[k]))
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert!(d > 0.5 * dr - 1e-6, "{q:?} inside the obstacle margin");
+    }
+    // Lattice: 15 x 20 x 15 points in the region (the layers dr/2 from the
+    // tank walls are kept), minus the points on or inside the obstacle:
+    // x in {-0.45 .. -0.35} (6), y in {-0.05 .. 0.05} (6), z in
+    // {-0.24 .. -0.16} (5); the next layers are dr/2 away and kept.
+    assert_eq!(m.n_fluid, 15 * 20 * 15 - 6 * 6 * 5);
+    assert_eq!(
+        m.group_names[6..],
+        ["block".to_string(), "obstacle1".to_string()]
+    );
+    // Obstacle elements point into the box (out of the fluid).
+    let b = &case.boundary;
+    let g = m.group_names.iter().position(|n| n == "block").unwrap() as u32;
+    for i in 0..b.group.len() {
+        if b.group[i] == g {
+            let c = b.centroid[i];
+            let n = b.normal[i];
+            let into = [0.25 - c[0], 0.0 - c[1], -0.175 - c[2]];
+            assert!(n[0] * into[0] + n[1] * into[1] + n[2] * into[2] > 0.0);
+        }
+    }
+}
+
+#[test]
+fn bad_scenes_are_refused_naming_the_field() {
+    let base = scene(cylinder(Heads::Flat), level(0.0), 15.0);
+    // Negative dr (the scene's own validation).
+    let mut s = base.clone();
+    s.resolution.dr = Some(-0.01);
+    s.resolution.particles_across_depth = None;
+    assert_eq!(
+        field_of(slosh_seed::seed(&s, Path::new(".")).unwrap_err()),
+        "resolution.dr"
+    );
+    // Fill above the tank.
+    let mut s = base.clone();
+    s.fill.level = Some(0.4);
+    let e = slosh_seed::seed(&s, Path::new(".")).unwrap_err();
+    assert!(
+        e.to_string().contains("0.4") && e.to_string().contains("0.175"),
+        "{e}"
+    );
+    assert_eq!(field_of(e), "fill.level");
+    // Memory budget.
+    let mut s = base.clone();
+    s.resolution.dr = Some(0.0005);
+    s.resolution.particles_across_depth = None;
+    s.resolution.memory_budget_mib = 1000.0;
+    let e = slosh_seed::seed(&s, Path::new(".")).unwrap_err();
+    assert_eq!(field_of(e), "resolution.dr");
+    // Gravity not along -z.
+    let mut s = base.clone();
+    s.gravity = [1.0, 0.0, -9.81];
+    assert_eq!(
+        field_of(slosh_seed::seed(&s, Path::new(".")).unwrap_err()),
+        "gravity"
+    );
+    // Mesh file missing.
+    let mut s = base.clone();
+    s.tank = Tank::Mesh {
+        path: "no-such-tank.stl".into(),
+        units: Default::default(),
+        transform: Transform::default(),
+        orient: true,
+        weld_tolerance: 1e-9,
+    };
+    assert_eq!(
+        field_of(slosh_seed::seed(&s, Path::new(".")).unwrap_err()),
+        "tank.path"
+    );
+    // Obstacle sticking out of the tank.
+    let mut s = base.clone();
+    s.obstacles.push(Obstacle {
+        name: None,
+        min: [0.0, 0.0, 0.0],
+        max: [0.1, 0.1, 0.3],
+    });
+    assert_eq!(
+        field_of(slosh_seed::seed(&s, Path::new(".")).unwrap_err()),
+        "obstacles[0]"
+    );
+    // A liquid region in a cylinder (no exact volume).
+    let mut s = base.clone();
+    s.fill = Fill {
+        level: None,
+        fraction: None,
+        region_min: Some([-0.1, -0.1, -0.2]),
+        region_max: Some([0.1, 0.1, 0.0]),
+    };
+    assert_eq!(
+        field_of(slosh_seed::seed(&s, Path::new(".")).unwrap_err()),
+        "fill.region_min"
+    );
+}
