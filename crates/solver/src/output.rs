@@ -3,8 +3,8 @@
 //!
 //! ## `timeseries.csv`
 //!
-//! One header line, then one row per sample, numbers in Rust's shortest
-//! round-trip form. Columns, in order (groups absent when their output is
+//! One header line, then one row per sample, numbers in shortest
+//! round-trip form ([`fmt_num`]). Columns, in order (groups absent when their output is
 //! off in the scene):
 //!
 //! | column | meaning |
@@ -57,6 +57,18 @@ pub(crate) fn io_err(path: &Path, e: impl std::fmt::Display) -> SolverError {
     SolverError::Io {
         path: path.to_path_buf(),
         msg,
+    }
+}
+
+/// A number as CSV text that parses back to the same `f64`: plain decimal
+/// for magnitudes in `[1e-4, 1e15)` (and 0), shortest scientific notation
+/// otherwise (`3.128e-8`), so tiny values do not print as long zero runs.
+pub fn fmt_num(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || (1e-4..1e15).contains(&a) || !v.is_finite() {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
     }
 }
 
@@ -114,22 +126,22 @@ fn rotate(r: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
 impl TimeSeriesRow {
     /// The row's cells as text, in [`timeseries_header`] order.
     fn cells(&self, loads: bool, energies: bool) -> Vec<String> {
-        let mut c = vec![self.t.to_string(), self.angle.to_degrees().to_string()];
+        let mut c = vec![fmt_num(self.t), fmt_num(self.angle.to_degrees())];
         if loads {
             let l = self.loads.unwrap_or_default();
             let fw = rotate(&self.rotation, l.force);
             let mw = rotate(&self.rotation, l.moment);
             for v in l.force.iter().chain(&l.moment).chain(&fw).chain(&mw) {
-                c.push(v.to_string());
+                c.push(fmt_num(*v));
             }
         }
         if energies {
             let e = self.energies.unwrap_or_default();
-            c.push(e.kinetic.to_string());
-            c.push(e.potential.to_string());
+            c.push(fmt_num(e.kinetic));
+            c.push(fmt_num(e.potential));
         }
-        c.push(self.dt.to_string());
-        c.push(self.u_max.to_string());
+        c.push(fmt_num(self.dt));
+        c.push(fmt_num(self.u_max));
         c.push(self.counters.penetration.to_string());
         c.push(self.counters.shifting_capped.to_string());
         c.push(self.counters.density_clamped.to_string());
@@ -389,9 +401,9 @@ pub fn write_filtered(
         "t,Mx,My,Mz,Mx_world,My_world,Mz_world,Mx_nd,My_nd,Mz_nd,Mx_world_nd,My_world_nd,Mz_world_nd\n",
     );
     for (i, ti) in t.iter().enumerate() {
-        let mut cells = vec![ti.to_string()];
-        cells.extend(filtered.iter().map(|c| c[i].to_string()));
-        cells.extend(filtered.iter().map(|c| (c[i] / s).to_string()));
+        let mut cells = vec![fmt_num(*ti)];
+        cells.extend(filtered.iter().map(|c| fmt_num(c[i])));
+        cells.extend(filtered.iter().map(|c| fmt_num(c[i] / s)));
         text.push_str(&cells.join(","));
         text.push('\n');
     }

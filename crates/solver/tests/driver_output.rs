@@ -356,3 +356,27 @@ fn snapshots_hold_the_asked_fields_and_a_valid_collection() {
     assert_eq!(w2.write(&snap(0.5)).unwrap(), "snapshots/snap_00002.vtu");
     assert_eq!(w2.entries().len(), 2);
 }
+
+#[test]
+fn numbers_round_trip_and_stay_short() {
+    use slosh_solver::output::fmt_num;
+    for v in [
+        0.0,
+        1e-300,
+        -3.128051678791266e-8,
+        1.0 / 3.0,
+        12345.678,
+        1e20,
+        f64::MIN_POSITIVE,
+        5e-324,
+        -2.4557209035394423,
+        9.999999999999999e-5,
+    ] {
+        let s = fmt_num(v);
+        assert_eq!(s.parse::<f64>().unwrap(), v, "{s}");
+        assert!(s.len() <= 24, "{s}");
+    }
+    assert_eq!(fmt_num(0.0), "0");
+    assert_eq!(fmt_num(0.25), "0.25");
+    assert_eq!(fmt_num(3e-8), "3e-8");
+}
