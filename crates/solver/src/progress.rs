@@ -192,6 +192,19 @@ mod tests {
     }
 
     #[test]
+    fn bar_mode_runs_through() {
+        // The template parses and updates do not panic (hidden off a terminal).
+        let mut p = Progress::new(ProgressMode::Bar, "case", 0.0, 1.0);
+        assert_eq!(p.mode(), ProgressMode::Bar);
+        for k in 0..5 {
+            p.update(0.2 * k as f64, k, 1e-4);
+        }
+        p.finish("completed", 1.0, 5);
+        let auto = Progress::new(ProgressMode::Auto, "case", 0.0, 1.0);
+        assert_ne!(auto.mode(), ProgressMode::Auto);
+    }
+
+    #[test]
     fn fraction_and_log_line() {
         let p = Progress::new(ProgressMode::Quiet, "case", 2.0, 12.0);
         assert_eq!(p.fraction(7.0), 0.5);
