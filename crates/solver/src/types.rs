@@ -9,9 +9,10 @@ use serde::{Deserialize, Serialize};
 pub struct FrameState {
     /// Physical time (s).
     pub t: f64,
-    /// Rotation world-from-tank (row-major 3x3): `x_world = R x_tank + d`.
+    /// Rotation world-from-tank (row-major 3x3) about the pivot `p`:
+    /// `x_world = R (x_tank - p) + p + d`.
     pub rotation: [[f64; 3]; 3],
-    /// Displacement of the pivot in the world frame (m).
+    /// Displacement `d` of the pivot in the world frame (m).
     pub displacement: [f64; 3],
     /// Angular velocity of the tank, in tank-frame components (rad/s).
     pub omega: [f64; 3],
