@@ -179,15 +179,194 @@ const STACK: usize = 96;
 /// expanded when the point is farther than `BETA` times its radius.
 const BETA: f64 = 3.0;
 
-/// A BVH node with the boxes of both children. `count[i] > 0`: child `i` is
-/// a leaf of `count[i]` triangles from slot `child[i]`; `count[i] == 0`:
-/// child `i` is node `child[i]` (or nothing when `child[i] == u32::MAX`).
+/// A BVH node with the bounding boxes of both children. `count[i] > 0`:
+/// child `i` is a leaf of `count[i]` triangles from slot `child[i]`;
+/// `count[i] == 0`: child `i` is node `child[i]` (or nothing when
+/// `child[i] == u32::MAX`).
+///
+/// Child bounds are oriented boxes: centre `c`, orthonormal axes `u`, `v`
+/// (third axis `u x v`) and half-extents `e`. For a patch of similar
+/// normals the third axis is the mean normal, so the box is as thin as the
+/// patch is curved: the distance bound is then tight on both sides of a
+/// smooth surface, where axis-aligned boxes (loose by their size) made a
+/// query visit every leaf within a box size of the closest distance. For
+/// patches of mixed normals the axes are the coordinate axes. Stored in f32
+/// (half the memory traffic), extents padded so the bounds stay
+/// conservative.
 #[derive(Clone, Copy)]
+#[repr(C, align(64))]
 struct Node {
-    lo: [[f64; 3]; 2],
-    hi: [[f64; 3]; 2],
+    c: [[f32; 3]; 2],
+    u: [[f32; 3]; 2],
+    v: [[f32; 3]; 2],
+    e: [[f32; 3]; 2],
     child: [u32; 2],
     count: [u32; 2],
+}
+
+/// An oriented box in f64 (build side).
+#[derive(Clone, Copy)]
+struct Obb {
+    c: [f32; 3],
+    u: [f32; 3],
+    v: [f32; 3],
+    e: [f32; 3],
+}
+
+impl Obb {
+    /// The empty box (about 1e30 m from every point; finite so that the
+    /// bound arithmetic produces no NaN).
+    const EMPTY: Obb = Obb {
+        c: [1e30; 3],
+        u: [1.0, 0.0, 0.0],
+        v: [0.0, 1.0, 0.0],
+        e: [0.0; 3],
+    };
+}
+
+/// Smallest f32 not below `x` (for `x >= 0`).
+fn f32_up(x: f64) -> f32 {
+    let f = x as f32;
+    if f as f64 >= x {
+        f
+    } else {
+        f32::from_bits(f.to_bits() + 1)
+    }
+}
+
+#[inline(always)]
+fn widen(a: [f32; 3]) -> [f64; 3] {
+    [a[0] as f64, a[1] as f64, a[2] as f64]
+}
+
+impl Node {
+    /// Axis-aligned box of child `c` (from its oriented box).
+    fn aabb(&self, c: usize) -> ([f64; 3], [f64; 3]) {
+        let (u, v) = (widen(self.u[c]), widen(self.v[c]));
+        let w = cross(u, v);
+        let e = widen(self.e[c]);
+        let m = widen(self.c[c]);
+        let r = [0, 1, 2].map(|k| u[k].abs() * e[0] + v[k].abs() * e[1] + w[k].abs() * e[2]);
+        (sub(m, r), add(m, r))
+    }
+    /// Squared distance from `p` to the centre of child `c`'s box (orders
+    /// children whose bounds tie, typically both boxes containing `p`).
+    #[inline(always)]
+    fn centre_dist2(&self, p: [f64; 3], c: usize) -> f64 {
+        let d = sub(p, widen(self.c[c]));
+        dot(d, d)
+    }
+    /// Squared lower bound of the distance from `p` to child `c`
+    /// (infinite for an empty child).
+    #[inline(always)]
+    fn bound2(&self, p: [f64; 3], c: usize) -> f64 {
+        let d = sub(p, widen(self.c[c]));
+        let (u, v) = (widen(self.u[c]), widen(self.v[c]));
+        let w = cross(u, v);
+        let e = widen(self.e[c]);
+        let x = fmax(dot(d, u).abs() - e[0], 0.0);
+        let y = fmax(dot(d, v).abs() - e[1], 0.0);
+        let z = fmax(dot(d, w).abs() - e[2], 0.0);
+        // The f32 axes are orthonormal to ~1e-7: deflate accordingly.
+        (x * x + y * y + z * z) * (1.0 - 1e-5)
+    }
+    /// Store child `c`.
+    fn set(&mut self, c: usize, b: Obb, child: u32, count: u32) {
+        self.c[c] = b.c;
+        self.u[c] = b.u;
+        self.v[c] = b.v;
+        self.e[c] = b.e;
+        self.child[c] = child;
+        self.count[c] = count;
+    }
+}
+
+/// Half-extents of `corners` of triangles `idx` about centre `c` along
+/// `axes` (f64 math on the f32 values that will be stored).
+fn extents(corners: &[[[f64; 3]; 3]], idx: &[u32], c: [f64; 3], axes: [[f64; 3]; 3]) -> [f64; 3] {
+    let mut e = [0.0f64; 3];
+    for &i in idx {
+        for q in corners[i as usize] {
+            let d = sub(q, c);
+            for k in 0..3 {
+                e[k] = fmax(e[k], dot(d, axes[k]).abs());
+            }
+        }
+    }
+    e
+}
+
+/// Oriented box of triangles `idx`: the thinner of the mean-normal frame
+/// (tangent axes along the principal directions of the corners) and the
+/// coordinate frame.
+fn obb_of(corners: &[[[f64; 3]; 3]], idx: &[u32]) -> Obb {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    let mut nsum = [0.0; 3];
+    for &i in idx {
+        let t = corners[i as usize];
+        nsum = add(nsum, cross(sub(t[1], t[0]), sub(t[2], t[0])));
+        for q in t {
+            for k in 0..3 {
+                lo[k] = lo[k].min(q[k]);
+                hi[k] = hi[k].max(q[k]);
+            }
+        }
+    }
+    let centre = scale(add(lo, hi), 0.5).map(|x| x as f32);
+    let cw = widen(centre);
+    let mut frames: Vec<[[f32; 3]; 2]> = vec![[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]];
+    let ln = norm(nsum);
+    if ln > 0.0 && ln.is_finite() {
+        let w = scale(nsum, 1.0 / ln);
+        // Any tangent basis, then rotate to the principal directions.
+        let t1 = if w[0].abs() < 0.9 {
+            [1.0, 0.0, 0.0]
+        } else {
+            [0.0, 1.0, 0.0]
+        };
+        let t1 = {
+            let t = sub(t1, scale(w, dot(t1, w)));
+            scale(t, 1.0 / norm(t))
+        };
+        let t2 = cross(w, t1);
+        let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
+        for &i in idx {
+            for q in corners[i as usize] {
+                let d = sub(q, cw);
+                let (x, y) = (dot(d, t1), dot(d, t2));
+                sxx += x * x;
+                syy += y * y;
+                sxy += x * y;
+            }
+        }
+        let th = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+        let (s, c) = th.sin_cos();
+        let u = add(scale(t1, c), scale(t2, s));
+        let v = cross(w, u);
+        frames.push([u.map(|x| x as f32), v.map(|x| x as f32)]);
+    }
+    let mut best = Obb::EMPTY;
+    let mut best_vol = f64::INFINITY;
+    for [u, v] in frames {
+        let (uw, vw) = (widen(u), widen(v));
+        let axes = [uw, vw, cross(uw, vw)];
+        let e = extents(corners, idx, cw, axes);
+        // Pad for the f32 rounding of the query-side arithmetic.
+        let pad = 1e-6 * (norm(cw) + e[0] + e[1] + e[2]);
+        let e = e.map(|x| x + pad);
+        let vol = e[0] * e[1] * e[2];
+        if vol < best_vol {
+            best_vol = vol;
+            best = Obb {
+                c: centre,
+                u,
+                v,
+                e: e.map(f32_up),
+            };
+        }
+    }
+    best
 }
 
 /// Far-field data of a subtree for the winding number.
@@ -243,23 +422,12 @@ pub struct MeshSdf {
 }
 
 struct Builder<'a> {
+    corners: &'a [[[f64; 3]; 3]],
     cen: &'a [[f64; 3]],
     lo: &'a [[f64; 3]],
     hi: &'a [[f64; 3]],
     idx: Vec<u32>,
     nodes: Vec<Node>,
-}
-
-fn box_of(lo: &[[f64; 3]], hi: &[[f64; 3]], idx: &[u32]) -> ([f64; 3], [f64; 3]) {
-    let mut a = [f64::INFINITY; 3];
-    let mut b = [f64::NEG_INFINITY; 3];
-    for &i in idx {
-        for k in 0..3 {
-            a[k] = a[k].min(lo[i as usize][k]);
-            b[k] = b[k].max(hi[i as usize][k]);
-        }
-    }
-    (a, b)
 }
 
 fn half_area(lo: [f64; 3], hi: [f64; 3]) -> f64 {
@@ -371,9 +539,12 @@ impl Builder<'_> {
     /// root); returns its index.
     fn build(&mut self, s: usize, e: usize, depth: usize) -> u32 {
         let me = self.nodes.len();
+        let empty = Obb::EMPTY;
         self.nodes.push(Node {
-            lo: [[f64::INFINITY; 3]; 2],
-            hi: [[f64::NEG_INFINITY; 3]; 2],
+            c: [empty.c; 2],
+            u: [empty.u; 2],
+            v: [empty.v; 2],
+            e: [empty.e; 2],
             child: [u32::MAX; 2],
             count: [0; 2],
         });
@@ -387,29 +558,27 @@ impl Builder<'_> {
             if a == b {
                 continue;
             }
-            let (lo, hi) = box_of(self.lo, self.hi, &self.idx[a..b]);
+            let bound = obb_of(self.corners, &self.idx[a..b]);
             let (child, count) = if b - a <= LEAF {
                 (a as u32, (b - a) as u32)
             } else {
                 (self.build(a, b, depth + 1), 0)
             };
-            let node = &mut self.nodes[me];
-            node.lo[c] = lo;
-            node.hi[c] = hi;
-            node.child[c] = child;
-            node.count[c] = count;
+            self.nodes[me].set(c, bound, child, count);
         }
         me as u32
     }
 }
 
-/// Squared distance from `p` to box `[lo, hi]` (infinite for an empty box).
+/// `max` without NaN handling (a single `maxsd`); the traversal never
+/// sees NaN (coordinates are checked finite on build).
 #[inline(always)]
-fn box_dist2(p: [f64; 3], lo: [f64; 3], hi: [f64; 3]) -> f64 {
-    let dx = (lo[0] - p[0]).max(p[0] - hi[0]).max(0.0);
-    let dy = (lo[1] - p[1]).max(p[1] - hi[1]).max(0.0);
-    let dz = (lo[2] - p[2]).max(p[2] - hi[2]).max(0.0);
-    dx * dx + dy * dy + dz * dz
+fn fmax(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
 }
 
 /// Interior angle at corner `a` of triangle `(a, b, c)`.
@@ -466,6 +635,7 @@ impl MeshSdf {
             })
             .unzip();
         let mut b = Builder {
+            corners: &corners,
             cen: &cen,
             lo: &lo,
             hi: &hi,
@@ -616,7 +786,7 @@ impl MeshSdf {
                     combine(&[], &parts)
                 };
                 // Radius: farthest box corner from the centre.
-                let (lo, hi) = (node.lo[c], node.hi[c]);
+                let (lo, hi) = node.aabb(c);
                 let mut r2 = 0.0f64;
                 for corner in 0..8 {
                     let q = [
@@ -652,18 +822,65 @@ impl MeshSdf {
     /// Nearest triangle slot, closest point, feature and squared distance.
     #[inline]
     fn nearest(&self, p: [f64; 3]) -> (usize, [f64; 3], u8, f64) {
+        self.nearest_hint(p, usize::MAX)
+    }
+
+    /// [`MeshSdf::nearest`] starting from the distance to triangle slot
+    /// `hint` (e.g. the answer for a nearby point), which prunes the
+    /// traversal from the start; `usize::MAX` for no hint.
+    #[inline]
+    fn nearest_hint(&self, p: [f64; 3], hint: usize) -> (usize, [f64; 3], u8, f64) {
+        self.nearest_impl::<false>(p, hint, &mut [0; 2])
+    }
+
+    /// Nodes and triangles visited by the closest-point search for `p`
+    /// started from the answer for `hint` (a triangle index of the mesh, or
+    /// `None`): a diagnostic of the hierarchy's quality.
+    pub fn traversal_cost(&self, p: [f64; 3], hint: Option<usize>) -> (usize, usize) {
+        let slot = hint
+            .and_then(|t| self.slot_index.iter().position(|&s| s as usize == t))
+            .unwrap_or(usize::MAX);
+        let mut c = [0; 2];
+        self.nearest_impl::<true>(p, slot, &mut c);
+        (c[0], c[1])
+    }
+
+    #[inline(always)]
+    fn nearest_impl<const COUNT: bool>(
+        &self,
+        p: [f64; 3],
+        hint: usize,
+        cost: &mut [usize; 2],
+    ) -> (usize, [f64; 3], u8, f64) {
         let mut best = f64::INFINITY;
         let mut best_slot = 0usize;
         let mut best_q = p;
         let mut best_f = FACE;
+        if let Some(&[a, ab, ac]) = self.slot_tri.get(hint) {
+            let (q, f) = closest_on_triangle(p, a, ab, ac);
+            let dq = sub(p, q);
+            // Slightly above, so that the traversal still finds a tie.
+            best = dot(dq, dq) * (1.0 + 1e-12) + f64::MIN_POSITIVE;
+            best_slot = hint;
+            best_q = q;
+            best_f = f;
+        }
         let mut stack = [(0u32, 0.0f64); STACK];
         let mut sp = 0usize;
         let mut cur = 0u32;
         loop {
             let n = &self.nodes[cur as usize];
-            let d0 = box_dist2(p, n.lo[0], n.hi[0]);
-            let d1 = box_dist2(p, n.lo[1], n.hi[1]);
-            let order = if d0 <= d1 {
+            if COUNT {
+                cost[0] += 1;
+            }
+            let d0 = n.bound2(p, 0);
+            let d1 = n.bound2(p, 1);
+            let first = if d0 != d1 {
+                d0 < d1
+            } else {
+                n.centre_dist2(p, 0) <= n.centre_dist2(p, 1)
+            };
+            let order = if first {
                 [(0, d0), (1, d1)]
             } else {
                 [(1, d1), (0, d0)]
@@ -676,6 +893,9 @@ impl MeshSdf {
                 let cnt = n.count[c] as usize;
                 if cnt > 0 {
                     let s = n.child[c] as usize;
+                    if COUNT {
+                        cost[1] += cnt;
+                    }
                     for i in s..s + cnt {
                         let [a, ab, ac] = self.slot_tri[i];
                         let (q, f) = closest_on_triangle(p, a, ab, ac);
@@ -701,7 +921,8 @@ impl MeshSdf {
             }
             loop {
                 if sp == 0 {
-                    return (best_slot, best_q, best_f, best);
+                    let dq = sub(p, best_q);
+                    return (best_slot, best_q, best_f, dot(dq, dq));
                 }
                 sp -= 1;
                 if stack[sp].1 < best {
@@ -826,7 +1047,7 @@ impl MeshSdf {
             sp -= 1;
             let n = &self.nodes[stack[sp] as usize];
             for c in 0..2 {
-                let (lo, hi) = (n.lo[c], n.hi[c]);
+                let (lo, hi) = n.aabb(c);
                 if n.child[c] == u32::MAX
                     || x < lo[0] - tol
                     || x > hi[0] + tol
@@ -941,7 +1162,92 @@ fn far_solid_angle(f: &Far, d: [f64; 3], r2: f64) -> f64 {
     s
 }
 
+/// Spread the low 21 bits of `x` to every third bit.
+fn spread3(x: u64) -> u64 {
+    let mut x = x & 0x1f_ffff;
+    x = (x | x << 32) & 0x1f_0000_0000_ffff;
+    x = (x | x << 16) & 0x1f_0000_ff00_00ff;
+    x = (x | x << 8) & 0x100f_00f0_0f00_f00f;
+    x = (x | x << 4) & 0x10c3_0c30_c30c_30c3;
+    x = (x | x << 2) & 0x1249_2492_4924_9249;
+    x
+}
+
+impl MeshSdf {
+    /// Signed distance of `p`, starting the search from triangle slot `hint`.
+    #[inline]
+    fn signed_distance_hint(&self, p: [f64; 3], hint: usize) -> (f64, usize) {
+        let (slot, q, f, d2) = self.nearest_hint(p, hint);
+        let d = d2.sqrt();
+        let inside = match self.method {
+            SignMethod::PseudoNormal => {
+                self.sign_flip * dot(sub(p, q), self.pseudo_normal(slot, f)) < 0.0
+            }
+            SignMethod::WindingNumber => self.winding_number_fast(p) > 0.5,
+        };
+        (if inside { -d } else { d }, slot)
+    }
+}
+
 impl Sdf for MeshSdf {
+    /// Batches are processed in Morton (Z-curve) order of the points, in
+    /// parallel chunks; each query starts from the previous answer of its
+    /// chunk, and neighbouring queries share cached parts of the hierarchy.
+    /// The results are those of [`Sdf::signed_distance`] (the distance is
+    /// the same; on an exact tie the closest triangle may differ, which
+    /// does not change the sign).
+    fn signed_distance_batch(&self, pts: &[[f64; 3]]) -> Vec<f64> {
+        let n = pts.len();
+        if n < 256 {
+            return pts.iter().map(|&p| self.signed_distance(p)).collect();
+        }
+        let mut bb = Aabb::empty();
+        pts.iter().for_each(|&p| bb.grow(p));
+        let size = bb.size();
+        let inv = size.map(|s| {
+            if s > 0.0 && s.is_finite() {
+                2097151.0 / s
+            } else {
+                0.0
+            }
+        });
+        let mut keys: Vec<(u64, u32)> = pts
+            .par_iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let q = |k: usize| {
+                    let x = (p[k] - bb.min[k]) * inv[k];
+                    if x.is_finite() {
+                        x.clamp(0.0, 2097151.0) as u64
+                    } else {
+                        0
+                    }
+                };
+                (
+                    spread3(q(0)) | spread3(q(1)) << 1 | spread3(q(2)) << 2,
+                    i as u32,
+                )
+            })
+            .collect();
+        keys.par_sort_unstable();
+        let vals: Vec<f64> = keys
+            .par_chunks(256)
+            .flat_map_iter(|chunk| {
+                let mut hint = usize::MAX;
+                chunk.iter().map(move |&(_, i)| {
+                    let (d, slot) = self.signed_distance_hint(pts[i as usize], hint);
+                    hint = slot;
+                    d
+                })
+            })
+            .collect();
+        let mut out = vec![0.0; n];
+        for (k, &(_, i)) in keys.iter().enumerate() {
+            out[i as usize] = vals[k];
+        }
+        out
+    }
+
     fn signed_distance(&self, p: [f64; 3]) -> f64 {
         let (slot, q, f, d2) = self.nearest(p);
         let d = d2.sqrt();

@@ -256,7 +256,9 @@ fn sphere_sign_agrees_with_brute_force_winding_number() {
     let sd = sdf.signed_distance_batch(&pts);
     let mut inside = 0;
     for (p, &d) in pts.iter().zip(&sd) {
-        assert_eq!(d, sdf.signed_distance(*p));
+        // The batch (Morton-ordered, warm-started) equals single queries up
+        // to the last bits on exact ties.
+        assert!((d - sdf.signed_distance(*p)).abs() < 1e-14, "{d}");
         let w = sdf.winding_number(*p);
         // A closed surface: the winding number is 0 or 1 up to round-off.
         assert!(w.abs() < 1e-9 || (w - 1.0).abs() < 1e-9, "{w}");
