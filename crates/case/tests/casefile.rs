@@ -113,6 +113,23 @@ fn round_trip_with_and_without_velocity() {
 }
 
 #[test]
+fn meta_floats_round_trip_exactly() {
+    // Values a seed produced whose JSON text the default serde_json parser
+    // reads back 1 ulp off (13.102480681153477, 0.011666666666666664).
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("case.npz");
+    let mut case = synthetic();
+    case.meta.c0 = 13.102480681153475;
+    case.meta.scene.fluid.sound_speed = Some(13.102480681153475);
+    case.meta.scene.resolution.dr = Some(0.011666666666666665);
+    case.meta.scene.resolution.particles_across_depth = None;
+    case.write(&p).unwrap();
+    let back = Case::read(&p).unwrap();
+    assert_eq!(back.meta.c0.to_bits(), case.meta.c0.to_bits());
+    assert_eq!(back.meta, case.meta);
+}
+
+#[test]
 fn write_refuses_an_invalid_case_and_keeps_the_old_file() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("case.npz");
