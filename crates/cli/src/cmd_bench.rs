@@ -1,0 +1,358 @@
+//! `slosh bench`: speed of the main kernels on this machine, with the
+//! figures the project reports (points/s, particles/s, pair interactions/s,
+//! particle-steps/s). Criterion benches in each crate measure the same
+//! kernels with statistics; this command is the quick, self-contained view.
+
+use anyhow::{Context, Result};
+use clap::Args;
+use slosh_geom::{Mesh, Sdf};
+use std::time::Instant;
+
+/// Arguments of `slosh bench`.
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Which benchmark: mesh, sdf, seed, step or all.
+    #[arg(default_value = "all", value_parser = ["all", "mesh", "sdf", "seed", "step"])]
+    pub which: String,
+    /// Triangles of the generated mesh for `mesh`.
+    #[arg(long, default_value_t = 1_000_000)]
+    pub triangles: usize,
+    /// Steps for `step`.
+    #[arg(long, default_value_t = 20)]
+    pub steps: u64,
+    /// Particles across the depth of the seed's case for `step`.
+    #[arg(long, default_value_t = 15.0)]
+    pub particles_across_depth: f64,
+    /// Print the figures as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(a: BenchArgs) -> Result<()> {
+    let mut figures = serde_json::Map::new();
+    figures.insert("threads".into(), rayon::current_num_threads().into());
+    let all = a.which == "all";
+    if all || a.which == "mesh" {
+        figures.insert("mesh".into(), bench_mesh(a.triangles)?);
+    }
+    if all || a.which == "sdf" {
+        figures.insert("sdf".into(), bench_sdf()?);
+    }
+    if all || a.which == "seed" {
+        figures.insert("seed".into(), bench_seed()?);
+    }
+    if all || a.which == "step" {
+        figures.insert(
+            "step".into(),
+            bench_step(a.particles_across_depth, a.steps)?,
+        );
+    }
+    let v = serde_json::Value::Object(figures);
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        print_flat("", &v);
+    }
+    Ok(())
+}
+
+fn print_flat(prefix: &str, v: &serde_json::Value) {
+    match v {
+        serde_json::Value::Object(m) => {
+            for (k, x) in m {
+                let p = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                print_flat(&p, x);
+            }
+        }
+        other => println!("{prefix:<40} {other}"),
+    }
+}
+
+/// A closed, outward sphere of about `n` triangles (UV parametrisation with
+/// poles), radius `r`.
+fn sphere_mesh(n: usize, r: f64) -> Mesh {
+    // Triangles of a UV sphere with `m` rings and `2m` sectors: 4 m (m - 1).
+    let m = ((n as f64 / 4.0).sqrt().ceil() as usize).max(3);
+    let sectors = 2 * m;
+    let mut vertices = vec![[0.0, 0.0, r]];
+    for i in 1..m {
+        let th = std::f64::consts::PI * i as f64 / m as f64;
+        for j in 0..sectors {
+            let ph = 2.0 * std::f64::consts::PI * j as f64 / sectors as f64;
+            vertices.push([
+                r * th.sin() * ph.cos(),
+                r * th.sin() * ph.sin(),
+                r * th.cos(),
+            ]);
+        }
+    }
+    vertices.push([0.0, 0.0, -r]);
+    let south = (vertices.len() - 1) as u32;
+    let ring = |i: usize, j: usize| (1 + (i - 1) * sectors + j % sectors) as u32;
+    let mut triangles = Vec::new();
+    for j in 0..sectors {
+        triangles.push([0, ring(1, j), ring(1, j + 1)]);
+        triangles.push([south, ring(m - 1, j + 1), ring(m - 1, j)]);
+    }
+    for i in 1..m - 1 {
+        for j in 0..sectors {
+            let (a, b, c, d) = (
+                ring(i, j),
+                ring(i, j + 1),
+                ring(i + 1, j),
+                ring(i + 1, j + 1),
+            );
+            triangles.push([a, c, d]);
+            triangles.push([a, d, b]);
+        }
+    }
+    let group = vec![0; triangles.len()];
+    Mesh {
+        vertices,
+        triangles,
+        group,
+        group_names: vec!["sphere".into()],
+    }
+}
+
+/// Binary STL bytes of a mesh (triangle soup, as STL stores it).
+fn binary_stl(mesh: &Mesh) -> Vec<u8> {
+    let mut b = Vec::with_capacity(84 + 50 * mesh.len());
+    b.extend_from_slice(&[b' '; 80]);
+    b.extend_from_slice(&(mesh.len() as u32).to_le_bytes());
+    for t in 0..mesh.len() {
+        let n = mesh.area_vector2(t);
+        for x in n {
+            b.extend_from_slice(&(x as f32).to_le_bytes());
+        }
+        for c in mesh.corners(t) {
+            for x in c {
+                b.extend_from_slice(&(x as f32).to_le_bytes());
+            }
+        }
+        b.extend_from_slice(&[0, 0]);
+    }
+    b
+}
+
+fn secs(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64()
+}
+
+fn bench_mesh(n: usize) -> Result<serde_json::Value> {
+    let dir = tempfile::tempdir()?;
+    let path = dir.path().join("sphere.stl");
+    let mesh = sphere_mesh(n, 0.5);
+    std::fs::write(&path, binary_stl(&mesh))?;
+    let t0 = Instant::now();
+    let mut m = slosh_geom::io::read_stl(&path)?;
+    let t_read = secs(t0);
+    let t1 = Instant::now();
+    m.weld(1e-9);
+    let t_weld = secs(t1);
+    let t2 = Instant::now();
+    let report = m.check();
+    let t_check = secs(t2);
+    eprintln!(
+        "mesh: {} triangles read {:.3} s, weld {:.3} s, check {:.3} s (closed {})",
+        m.len(),
+        t_read,
+        t_weld,
+        t_check,
+        report.closed
+    );
+    Ok(serde_json::json!({
+        "triangles": m.len(),
+        "read_s": t_read, "weld_s": t_weld, "check_s": t_check,
+        "read_weld_check_s": t_read + t_weld + t_check,
+        "closed": report.closed,
+    }))
+}
+
+/// Deterministic pseudo-random points in a box (xorshift), no extra crate.
+fn random_points(n: usize, lo: [f64; 3], hi: [f64; 3], seed: u64) -> Vec<[f64; 3]> {
+    let mut s = seed | 1;
+    let mut next = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..n)
+        .map(|_| std::array::from_fn(|k| lo[k] + (hi[k] - lo[k]) * next()))
+        .collect()
+}
+
+fn bench_sdf() -> Result<serde_json::Value> {
+    let mesh = sphere_mesh(100_000, 0.5);
+    let t0 = Instant::now();
+    let sdf = slosh_geom::MeshSdf::new(&mesh)?;
+    let t_build = secs(t0);
+    let pts = random_points(1_000_000, [-0.55; 3], [0.55; 3], 7);
+    let t1 = Instant::now();
+    let d = sdf.signed_distance_batch(&pts);
+    let t_q = secs(t1);
+    // Sign check against the sphere's own distance, away from the facets.
+    let wrong = pts
+        .iter()
+        .zip(&d)
+        .filter(|(p, &d)| {
+            let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() - 0.5;
+            r.abs() > 1e-3 && (r < 0.0) != (d < 0.0)
+        })
+        .count();
+    let rate = pts.len() as f64 / t_q;
+    eprintln!(
+        "sdf: {} triangles, build {:.3} s, {} queries {:.3} s = {:.3e} points/s, wrong signs {}",
+        mesh.len(),
+        t_build,
+        pts.len(),
+        t_q,
+        rate,
+        wrong
+    );
+    Ok(serde_json::json!({
+        "triangles": mesh.len(), "build_s": t_build, "points": pts.len(),
+        "query_s": t_q, "points_per_s": rate, "wrong_signs": wrong,
+    }))
+}
+
+fn bench_seed() -> Result<serde_json::Value> {
+    use slosh_case::scene::{Fill, Resolution, Tank, Transform};
+    let dir = tempfile::tempdir()?;
+    let path = dir.path().join("tank.stl");
+    let mesh = sphere_mesh(100_000, 0.5);
+    std::fs::write(&path, binary_stl(&mesh))?;
+    let mut out = serde_json::Map::new();
+    for (label, target) in [("1M", 1.0e6), ("10M", 1.0e7)] {
+        let mut scene = slosh_case::Scene::default_scene();
+        scene.tank = Tank::Mesh {
+            path: path.clone(),
+            units: Default::default(),
+            transform: Transform::default(),
+            orient: true,
+            weld_tolerance: 1e-9,
+        };
+        // Full sphere of volume 4/3 pi r^3 filled to 99 %: dr for `target` particles.
+        let vol = 4.0 / 3.0 * std::f64::consts::PI * 0.125 * 0.99;
+        let dr = (vol / target).cbrt();
+        scene.fill = Fill {
+            fraction: Some(0.99),
+            ..Default::default()
+        };
+        scene.resolution = Resolution {
+            dr: Some(dr),
+            particles_across_depth: None,
+            ..Default::default()
+        };
+        scene.resolution.memory_budget_mib = 16384.0;
+        let t0 = Instant::now();
+        let (case, _) = slosh_seed::seed(&scene, dir.path()).context("seeding the bench tank")?;
+        let t = secs(t0);
+        eprintln!(
+            "seed {label}: {} particles, {} elements in {:.3} s",
+            case.meta.n_fluid, case.meta.n_boundary, t
+        );
+        out.insert(
+            label.into(),
+            serde_json::json!({"particles": case.meta.n_fluid, "elements": case.meta.n_boundary, "seconds": t}),
+        );
+    }
+    Ok(serde_json::Value::Object(out))
+}
+
+fn bench_step(n_depth: f64, steps: u64) -> Result<serde_json::Value> {
+    let mut scene = slosh_case::Scene::default_scene();
+    scene.resolution.particles_across_depth = Some(n_depth);
+    scene.resolution.dr = None;
+    let (case, _) = slosh_seed::seed(&scene, std::path::Path::new("."))?;
+    let law = slosh_solver::motion::MotionLaw::from_scene(
+        &case.meta.scene.motion,
+        std::path::Path::new("."),
+    )?;
+    let mut sim = slosh_solver::sim::Simulation::new(&case)?;
+    let frame = |t: f64| law.frame(t);
+    // Warm up (first sort, allocation, caches).
+    sim.step(&frame)?;
+    let p0 = sim.pair_interactions();
+    let t0 = Instant::now();
+    for _ in 0..steps {
+        sim.step(&frame)?;
+    }
+    let t = secs(t0);
+    let pairs = (sim.pair_interactions() - p0) as f64;
+    let n = sim.n_particles() as f64;
+    let ps = n * steps as f64 / t;
+    let bare = bare_kernel_sum_rate(&case, 5)?;
+    eprintln!(
+        "step: {} particles, {} elements, {} steps in {:.3} s: {:.3e} particle-steps/s, {:.3e} pair interactions/s; bare Wendland sum {:.3e} pairs/s",
+        n,
+        sim.n_elements(),
+        steps,
+        t,
+        ps,
+        pairs / t,
+        bare
+    );
+    Ok(serde_json::json!({
+        "particles": n, "elements": sim.n_elements(), "steps": steps, "seconds": t,
+        "particle_steps_per_s": ps, "pair_interactions_per_s": pairs / t,
+        "bare_kernel_pairs_per_s": bare,
+    }))
+}
+
+/// Pair rate of a bare Wendland neighbour sum (W and grad W, nothing else)
+/// over the case's cell-sorted particles: the practical ceiling of a pass.
+fn bare_kernel_sum_rate(case: &slosh_case::Case, reps: usize) -> Result<f64> {
+    use rayon::prelude::*;
+    use slosh_solver::kernel::Kernel;
+    use slosh_solver::neighbours::{permute, CellSort, Grid};
+    let h = case.meta.h;
+    let grid = Grid::new(case.meta.tank_min, case.meta.tank_max, h)?;
+    let k = Kernel::new(h);
+    let n = case.fluid.position.len();
+    let mut pos = case.fluid.position.clone();
+    let mut cs = CellSort::new(&grid, n);
+    cs.sort(&grid, &pos);
+    let mut scratch = Vec::new();
+    permute(&mut pos, &mut scratch, &cs.perm);
+    let mut out = vec![[0f32; 4]; n];
+    let sum = |out: &mut Vec<[f32; 4]>| -> u64 {
+        out.par_iter_mut()
+            .enumerate()
+            .map(|(i, o)| {
+                let xi = pos[i];
+                let mut acc = [0f32; 4];
+                let mut pairs = 0u64;
+                grid.for_ranges(cs.cell[i], &cs.start, |s, e| {
+                    for x in &pos[s..e] {
+                        let r = [x[0] - xi[0], x[1] - xi[1], x[2] - xi[2]];
+                        let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+                        if r2 >= k.support2 {
+                            continue;
+                        }
+                        let (w, f) = k.w_f(r2.sqrt());
+                        acc[0] += w;
+                        acc[1] += f * r[0];
+                        acc[2] += f * r[1];
+                        acc[3] += f * r[2];
+                        pairs += 1;
+                    }
+                });
+                *o = acc;
+                pairs
+            })
+            .sum()
+    };
+    sum(&mut out);
+    let t0 = Instant::now();
+    let mut pairs = 0u64;
+    for _ in 0..reps {
+        pairs += sum(&mut out);
+    }
+    Ok(pairs as f64 / secs(t0))
+}

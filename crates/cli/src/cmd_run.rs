@@ -1,0 +1,187 @@
+//! `slosh run`: run a scene (seeded on the fly) or a case file.
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use slosh_case::{Case, Scene};
+use slosh_solver::output::RunReport;
+use slosh_solver::progress::ProgressMode;
+use slosh_solver::run::{run_case, RunOptions};
+use std::path::{Path, PathBuf};
+
+/// Arguments of `slosh run`.
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// Scene (.toml) or case file (.npz). Without it, the built-in default
+    /// scene (assets/default.toml) runs.
+    pub input: Option<PathBuf>,
+    /// Run folder (default: runs/<scene name>).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// End time (s), overriding the scene's.
+    #[arg(long)]
+    pub t_end: Option<f64>,
+    /// Stop after this many steps (for tests and quick looks).
+    #[arg(long)]
+    pub max_steps: Option<u64>,
+    /// Continue the run in this folder from its last checkpoint.
+    #[arg(long, conflicts_with_all = ["input", "output"])]
+    pub resume: Option<PathBuf>,
+    /// Overwrite an existing run folder.
+    #[arg(long)]
+    pub force: bool,
+    /// Progress: auto (bar on a terminal, log lines otherwise), bar, log, quiet.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "bar", "log", "quiet"])]
+    pub progress: String,
+    /// Wall-clock seconds between checkpoints (default: the scene's).
+    #[arg(long)]
+    pub checkpoint_interval: Option<f64>,
+}
+
+pub fn run(a: RunArgs) -> Result<()> {
+    let progress = match a.progress.as_str() {
+        "bar" => ProgressMode::Bar,
+        "log" => ProgressMode::Log,
+        "quiet" => ProgressMode::Quiet,
+        _ => ProgressMode::Auto,
+    };
+    let (case, case_dir, out_dir, resume) = if let Some(dir) = &a.resume {
+        let case_path = dir.join(CASE_COPY);
+        let case = Case::read(&case_path)
+            .with_context(|| format!("resuming {}: reading its case file", dir.display()))?;
+        (case, dir.clone(), dir.clone(), true)
+    } else {
+        // Refuse an occupied run folder before any heavy work.
+        if let Some(out) = &a.output {
+            refuse_occupied(out, a.force)?;
+        }
+        let (case, case_dir) = load_input(a.input.as_deref())?;
+        let out = a
+            .output
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("runs").join(sanitize(&case.meta.scene.name)));
+        refuse_occupied(&out, a.force)?;
+        // The case travels with the run so that `--resume` needs nothing else.
+        std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+        case.write(&out.join(CASE_COPY))
+            .with_context(|| format!("writing {}", out.join(CASE_COPY).display()))?;
+        (case, case_dir, out, false)
+    };
+    let opts = RunOptions {
+        out_dir: out_dir.clone(),
+        t_end: a.t_end,
+        // The folder was checked above; only the case copy is in it.
+        force: true,
+        resume,
+        progress,
+        checkpoint_interval_wall_s: a.checkpoint_interval,
+        max_steps: a.max_steps,
+    };
+    if !resume && progress != ProgressMode::Quiet {
+        eprintln!(
+            "slosh run: {} fluid particles, {} boundary elements, dr = {:.4e} m -> {}",
+            case.meta.n_fluid,
+            case.meta.n_boundary,
+            case.meta.dr,
+            out_dir.display()
+        );
+    }
+    let report = run_case(&case, &case_dir, &opts)?;
+    println!("{}", summary_line(&report));
+    println!("results: {}", out_dir.display());
+    if !report.status.is_success() {
+        bail!("run {}: {}", report.status.as_str(), report.cause);
+    }
+    Ok(())
+}
+
+/// File name of the case copy in a run folder.
+pub const CASE_COPY: &str = "case.npz";
+
+fn refuse_occupied(out: &Path, force: bool) -> Result<()> {
+    let occupied = out.is_dir() && std::fs::read_dir(out)?.next().is_some();
+    if occupied && !force {
+        bail!(
+            "{}: the run folder exists and is not empty; use --force to replace its outputs or --resume to continue",
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+fn summary_line(r: &RunReport) -> String {
+    let mut s = format!(
+        "{}: {} steps to t = {:.4} s in {:.1} s wall; {} particles, {} elements; {:.3e} particle-steps/s, {:.3e} pair interactions/s",
+        r.status.as_str(),
+        r.steps,
+        r.t,
+        r.wall_s,
+        r.n_particles,
+        r.n_elements,
+        r.particle_steps_per_s,
+        r.pair_interactions_per_s
+    );
+    if let Some(m) = &r.moments {
+        s.push_str(&format!(
+            "; filtered moment amplitude (tank frame) [{:.4e}, {:.4e}, {:.4e}] N m over t in [{:.2}, {:.2}] s",
+            m.amplitude[0], m.amplitude[1], m.amplitude[2], m.window[0], m.window[1]
+        ));
+    }
+    if r.counters.penetration > 0 {
+        s.push_str(&format!(
+            "; penetration guard fired {} times",
+            r.counters.penetration
+        ));
+    }
+    s
+}
+
+/// The case to run and the folder its relative paths refer to.
+fn load_input(input: Option<&Path>) -> Result<(Case, PathBuf)> {
+    match input {
+        None => {
+            let scene = Scene::default_scene();
+            scene.validate()?;
+            let (case, _) = crate::cmd_seed::seed_scene(&scene, Path::new("."))?;
+            Ok((case, PathBuf::from(".")))
+        }
+        Some(p) => {
+            let dir = p
+                .parent()
+                .map(Path::to_path_buf)
+                .unwrap_or_else(|| PathBuf::from("."));
+            match p.extension().and_then(|e| e.to_str()) {
+                Some("npz") => {
+                    let case = Case::read(p).with_context(|| format!("reading {}", p.display()))?;
+                    Ok((case, dir))
+                }
+                Some("toml") => {
+                    let (case, _) = crate::cmd_seed::seed_scene_file(p)?;
+                    Ok((case, dir))
+                }
+                _ => bail!(
+                    "{}: expected a scene (.toml) or a case file (.npz)",
+                    p.display()
+                ),
+            }
+        }
+    }
+}
+
+/// A folder name from a scene name.
+fn sanitize(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if s.is_empty() {
+        "run".into()
+    } else {
+        s
+    }
+}

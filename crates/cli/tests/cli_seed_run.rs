@@ -1,0 +1,162 @@
+//! `slosh seed` and `slosh run` end to end: refusals before heavy work,
+//! the seed's case opened with numpy, a short run and its run folder.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn slosh() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_slosh"))
+}
+
+fn asset(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../assets")
+        .join(name)
+}
+
+fn refused(args: &[&str], expect: &[&str]) {
+    let out = slosh().args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(!out.status.success(), "{args:?} should fail");
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "{args:?}: not one line: {err}"
+    );
+    for e in expect {
+        assert!(err.contains(e), "{args:?}: `{e}` not in `{err}`");
+    }
+}
+
+const SMALL: &str = r#"
+name = "small"
+[tank]
+shape = "box"
+size = [0.4, 0.1, 0.3]
+[fill]
+level = -0.05
+[resolution]
+dr = 0.02
+[time]
+end = 0.02
+"#;
+
+#[test]
+fn bad_scenes_are_refused_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let out = dir.path().join("case.npz");
+    let o = out.to_str().unwrap();
+    let s = write(
+        "unknown.toml",
+        &SMALL.replace("dr = 0.02", "dr = 0.02\nspacing = 3"),
+    );
+    refused(&["seed", &s, "-o", o], &["unknown.toml", "spacing", "line"]);
+    let s = write("neg.toml", &SMALL.replace("dr = 0.02", "dr = -0.02"));
+    refused(&["seed", &s, "-o", o], &["resolution.dr"]);
+    let s = write("high.toml", &SMALL.replace("level = -0.05", "level = 0.5"));
+    refused(&["seed", &s, "-o", o], &["fill.level"]);
+    let s = write(
+        "mesh.toml",
+        &SMALL.replace(
+            "shape = \"box\"\nsize = [0.4, 0.1, 0.3]",
+            "shape = \"mesh\"\npath = \"nowhere.stl\"",
+        ),
+    );
+    refused(&["seed", &s, "-o", o], &["nowhere.stl"]);
+    let s = write("huge.toml", &SMALL.replace("dr = 0.02", "dr = 0.0001"));
+    refused(&["seed", &s, "-o", o], &["memory"]);
+    assert!(!out.exists(), "a refused scene wrote a case");
+}
+
+#[test]
+fn seed_case_opens_in_numpy() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("f057.npz");
+    let res = slosh()
+        .args([
+            "seed",
+            asset("grotle-f057.toml").to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        res.status.success(),
+        "{}",
+        String::from_utf8_lossy(&res.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&res.stdout).unwrap();
+    let n = v["report"]["particles"].as_u64().unwrap();
+    // Published count 28,074; a lattice at dr = 0.175/15 gives 29,000-31,000
+    // (validation.md); the issue accepts 10 % around the published figure.
+    assert!((25_267..=30_881).contains(&n), "{n} particles");
+    let py = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../.venv/bin/python");
+    if !py.exists() {
+        eprintln!("note: no .venv with numpy; skipping the numpy check (.ci/run creates it)");
+        return;
+    }
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/python/check_case.py");
+    let r = Command::new(py).arg(script).arg(&out).output().unwrap();
+    assert!(
+        r.status.success(),
+        "check_case.py: {}{}",
+        String::from_utf8_lossy(&r.stdout),
+        String::from_utf8_lossy(&r.stderr)
+    );
+}
+
+#[test]
+fn short_run_writes_a_complete_run_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("small.toml");
+    std::fs::write(&scene, SMALL).unwrap();
+    let run_dir = dir.path().join("run");
+    let res = slosh()
+        .args([
+            "run",
+            scene.to_str().unwrap(),
+            "-o",
+            run_dir.to_str().unwrap(),
+            "--progress",
+            "quiet",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        res.status.success(),
+        "{}",
+        String::from_utf8_lossy(&res.stderr)
+    );
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(run_dir.join("run.json")).unwrap()).unwrap();
+    assert_eq!(report["status"], "completed");
+    assert!(report["t"].as_f64().unwrap() >= 0.02 - 1e-9);
+    let csv = std::fs::read_to_string(run_dir.join("timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert!(
+        header.contains(&"t") && header.contains(&"Fz"),
+        "{header:?}"
+    );
+    // Sampled every 0.01 s from t = 0 to 0.02 s: three rows.
+    assert_eq!(lines.count(), 3, "{csv}");
+    assert!(run_dir.join("case.npz").exists());
+    // An occupied folder is refused without --force.
+    refused(
+        &[
+            "run",
+            scene.to_str().unwrap(),
+            "-o",
+            run_dir.to_str().unwrap(),
+        ],
+        &["--force"],
+    );
+}
