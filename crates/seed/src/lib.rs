@@ -227,7 +227,9 @@ fn norm(v: [f64; 3]) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
-/// Obstacles as boxes, checked inside the tank and disjoint.
+/// Obstacles as boxes, checked disjoint and inside the tank (all eight
+/// corners inside: exact for the convex analytic tanks, a necessary check
+/// only for a non-convex mesh).
 fn obstacles(scene: &Scene, tank: &TankGeometry) -> Result<Vec<Aabb>> {
     let boxes: Vec<Aabb> = scene
         .obstacles

@@ -461,6 +461,13 @@ fn bad_scenes_are_refused_naming_the_field() {
         field_of(slosh_seed::seed(&s, Path::new(".")).unwrap_err()),
         "obstacles[0]"
     );
+    // No gravity and no speed scale: no sound speed can be derived.
+    let mut s = base.clone();
+    s.gravity = [0.0; 3];
+    assert_eq!(
+        field_of(slosh_seed::seed(&s, Path::new(".")).unwrap_err()),
+        "fluid.sound_speed"
+    );
     // A liquid region in a cylinder (no exact volume).
     let mut s = base.clone();
     s.fill = Fill {
@@ -473,4 +480,53 @@ fn bad_scenes_are_refused_naming_the_field() {
         field_of(slosh_seed::seed(&s, Path::new(".")).unwrap_err()),
         "fill.region_min"
     );
+}
+
+#[test]
+fn baffles_keep_particles_away_and_give_two_sided_elements() {
+    let tank = Tank::Box {
+        size: [0.6, 0.3, 0.2],
+        baffles: vec![Baffle {
+            position: 0.1,
+            hole_radius: 0.05,
+        }],
+    };
+    let mut s = scene(tank, level(0.05), 10.0);
+    s.resolution.element_size = 1.0;
+    let (case, _) = slosh_seed::seed(&s, Path::new(".")).unwrap();
+    let m = &case.meta;
+    let dr = m.dr;
+    // Exact volume: the plate has no thickness.
+    assert!((m.liquid_volume - 0.6 * 0.3 * 0.15).abs() < 1e-15);
+    let mut in_hole = 0;
+    for p in &case.fluid.position {
+        let q = [p[0] as f64, p[1] as f64, p[2] as f64];
+        let dx = (q[0] - 0.1).abs();
+        let rho = q[1].hypot(q[2]);
+        // Off the hole, a particle is dr/2 from the plate's plane; in the
+        // hole, dr/2 from its rim.
+        let d = dx.hypot((0.05 - rho).max(0.0));
+        assert!(d > 0.5 * dr - 1e-6, "{q:?} too close to the baffle");
+        if dx < 0.5 * dr && rho < 0.05 {
+            in_hole += 1;
+        }
+    }
+    assert!(in_hole > 0, "liquid passes through the hole");
+    // Both sides of the plate carry elements with opposite normals and
+    // equal areas (plate area minus the hole, up to the polygonal hole).
+    let g = m.group_names.iter().position(|n| n == "baffle_0").unwrap() as u32;
+    let b = &case.boundary;
+    let (mut plus, mut minus) = (0.0, 0.0);
+    for i in 0..b.group.len() {
+        if b.group[i] == g {
+            if b.normal[i][0] > 0.0 {
+                plus += b.area[i] as f64;
+            } else {
+                minus += b.area[i] as f64;
+            }
+        }
+    }
+    let exact = 0.3 * 0.2 - PI * 0.05 * 0.05;
+    assert!((plus - minus).abs() < 1e-6 * exact);
+    assert!((plus - exact).abs() < 5e-3 * exact, "{plus} vs {exact}");
 }
