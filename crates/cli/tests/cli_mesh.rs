@@ -112,7 +112,20 @@ fn gmsh_flavours_agree_and_the_seed_tank_is_closed() {
         ]);
         match &first {
             None => first = Some(key),
-            Some(k) => assert_eq!(k, &key, "{f} differs from the 2.2 ASCII file"),
+            Some(k) => {
+                assert_eq!(
+                    k[0], key[0],
+                    "{f}: triangle count differs from the 2.2 ASCII file"
+                );
+                assert_eq!(k[3], key[3], "{f}: groups differ from the 2.2 ASCII file");
+                // ASCII gmsh prints 16 significant digits, which does not
+                // always round-trip a double: node coordinates differ by a
+                // few 1e-16 between flavours, so sums agree to ~1e-15.
+                for i in [1, 2] {
+                    let (a, b) = (k[i].as_f64().unwrap(), key[i].as_f64().unwrap());
+                    assert!((a - b).abs() <= 1e-13 * a.abs(), "{f}: {a} vs {b}");
+                }
+            }
         }
     }
     // The tank of the seed: L = 0.89 m, D = 0.35 m; a faceted cylinder has
@@ -213,9 +226,6 @@ fn bad_inputs_give_one_line_errors() {
     std::fs::write(&txt, "ISO-10303-21;").unwrap();
     assert_refused(&["mesh", txt.to_str().unwrap()], &["tank.step"]);
 
-    assert_refused(
-        &["mesh", "--shape", "cylinder", "--radius", "-1"],
-        &["radius"],
-    );
+    assert_refused(&["mesh", "--shape", "cylinder", "--radius=-1"], &["radius"]);
     assert_refused(&["mesh", "--shape", "cone"], &["--shape"]);
 }

@@ -56,7 +56,8 @@ fn bad_scenes_are_refused_naming_the_field() {
         "unknown.toml",
         &SMALL.replace("dr = 0.02", "dr = 0.02\nspacing = 3"),
     );
-    refused(&["seed", &s, "-o", o], &["unknown.toml", "spacing", "line"]);
+    // file:line:column of the offending key (line 10 of the text above).
+    refused(&["seed", &s, "-o", o], &["unknown.toml:10:1", "spacing"]);
     let s = write("neg.toml", &SMALL.replace("dr = 0.02", "dr = -0.02"));
     refused(&["seed", &s, "-o", o], &["resolution.dr"]);
     let s = write("high.toml", &SMALL.replace("level = -0.05", "level = 0.5"));
