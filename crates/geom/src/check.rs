@@ -235,56 +235,84 @@ impl Mesh {
         }
         let n_used_before = used.iter().filter(|&&u| u).count();
 
-        // 1. Exact duplicates: sort (hash, index), then resolve hash runs by
-        // full comparison.
+        // 1. Exact duplicates. Items carry their coordinates so no step
+        // reads vertices at random: partition by the top bits of a hash
+        // (stable, so indices ascend within a bucket), then sort each small
+        // bucket in parallel and scan its runs of equal coordinates.
         let verts = &self.vertices;
-        let hash = |p: &[f64; 3]| -> u64 {
+        let hash = |p: &[u64; 3]| -> u64 {
             let mut h: u64 = 0x9E37_79B9_7F4A_7C15;
             for &x in p {
-                h = (h ^ coord_bits(x)).wrapping_mul(0xFF51_AFD7_ED55_8CCD);
+                h = (h ^ x).wrapping_mul(0xFF51_AFD7_ED55_8CCD);
                 h ^= h >> 29;
             }
             h
         };
-        let mut keyed: Vec<(u64, u32)> = (0..n as u32)
+        const BITS: u32 = 12;
+        let items: Vec<(u64, [u64; 3], u32)> = (0..n as u32)
             .into_par_iter()
             .filter(|&i| used[i as usize])
-            .map(|i| (hash(&verts[i as usize]), i))
+            .map(|i| {
+                let b = verts[i as usize].map(coord_bits);
+                (hash(&b), b, i)
+            })
             .collect();
-        keyed.par_sort_unstable();
+        let mut start = vec![0usize; (1 << BITS) + 1];
+        for it in &items {
+            start[(it.0 >> (64 - BITS)) as usize + 1] += 1;
+        }
+        for k in 0..1 << BITS {
+            start[k + 1] += start[k];
+        }
+        let mut part = vec![(0u64, [0u64; 3], 0u32); items.len()];
+        {
+            let mut fill = start.clone();
+            for it in items {
+                let k = (it.0 >> (64 - BITS)) as usize;
+                part[fill[k]] = it;
+                fill[k] += 1;
+            }
+        }
+        let mut buckets: Vec<&mut [(u64, [u64; 3], u32)]> = Vec::with_capacity(1 << BITS);
+        let mut rest: &mut [(u64, [u64; 3], u32)] = &mut part;
+        for k in 0..1 << BITS {
+            let (head, tail) = rest.split_at_mut(start[k + 1] - start[k]);
+            buckets.push(head);
+            rest = tail;
+        }
+        // Per bucket: (vertex, representative) of duplicates, and distinct
+        // vertices.
+        let found: Vec<(Vec<(u32, u32)>, Vec<u32>)> = buckets
+            .into_par_iter()
+            .map(|b| {
+                b.sort_unstable_by(|x, y| (x.0, x.1, x.2).cmp(&(y.0, y.1, y.2)));
+                let mut dups = Vec::new();
+                let mut distinct = Vec::new();
+                let mut i = 0;
+                while i < b.len() {
+                    let mut j = i + 1;
+                    while j < b.len() && b[j].0 == b[i].0 && b[j].1 == b[i].1 {
+                        dups.push((b[j].2, b[i].2));
+                        j += 1;
+                    }
+                    distinct.push(b[i].2);
+                    i = j;
+                }
+                (dups, distinct)
+            })
+            .collect();
+        drop(part);
         // rep[i]: representative (smallest index among exact copies) of i.
         let mut rep: Vec<u32> = (0..n as u32).collect();
-        let same = |a: u32, b: u32| {
-            let (p, q) = (verts[a as usize], verts[b as usize]);
-            (0..3).all(|k| coord_bits(p[k]) == coord_bits(q[k]))
-        };
         let mut distinct: Vec<u32> = Vec::new();
-        let mut i = 0;
-        while i < keyed.len() {
-            let mut j = i + 1;
-            while j < keyed.len() && keyed[j].0 == keyed[i].0 {
-                j += 1;
+        for (dups, d) in &found {
+            for &(v, r) in dups {
+                rep[v as usize] = r;
             }
-            // Within the run indices are ascending (sorted with the hash).
-            let run = &keyed[i..j];
-            if run.len() == 1 {
-                distinct.push(run[0].1);
-            } else {
-                let first_distinct = distinct.len();
-                for &(_, v) in run {
-                    match distinct[first_distinct..]
-                        .iter()
-                        .find(|&&d| same(d, v))
-                        .copied()
-                    {
-                        Some(d) => rep[v as usize] = d,
-                        None => distinct.push(v),
-                    }
-                }
-            }
-            i = j;
+            distinct.extend_from_slice(d);
         }
-        drop(keyed);
+        drop(found);
+        distinct.par_sort_unstable();
 
         // 2. Near duplicates among the distinct points.
         if tol > 0.0 && distinct.len() > 1 {
