@@ -196,10 +196,13 @@ const BETA: f64 = 3.0;
 #[derive(Clone, Copy)]
 #[repr(C, align(64))]
 struct Node {
-    c: [[f32; 3]; 2],
-    u: [[f32; 3]; 2],
-    v: [[f32; 3]; 2],
-    e: [[f32; 3]; 2],
+    /// `c[k][i]`: coordinate `k` of child `i`'s centre (pairs of children
+    /// side by side, so both bounds are computed in two-wide vector code).
+    c: [[f32; 2]; 3],
+    u: [[f32; 2]; 3],
+    v: [[f32; 2]; 3],
+    w: [[f32; 2]; 3],
+    e: [[f32; 2]; 3],
     child: [u32; 2],
     count: [u32; 2],
 }
@@ -239,45 +242,78 @@ fn widen(a: [f32; 3]) -> [f64; 3] {
     [a[0] as f64, a[1] as f64, a[2] as f64]
 }
 
+#[inline(always)]
+fn pair(a: [f32; 2]) -> [f64; 2] {
+    [a[0] as f64, a[1] as f64]
+}
+
 impl Node {
-    /// Axis-aligned box of child `c` (from its oriented box).
-    fn aabb(&self, c: usize) -> ([f64; 3], [f64; 3]) {
-        let (u, v) = (widen(self.u[c]), widen(self.v[c]));
-        let w = cross(u, v);
-        let e = widen(self.e[c]);
-        let m = widen(self.c[c]);
+    /// Axis `a` (`[[f32; 2]; 3]`) of child `i` as a vector.
+    fn col(a: &[[f32; 2]; 3], i: usize) -> [f64; 3] {
+        [a[0][i] as f64, a[1][i] as f64, a[2][i] as f64]
+    }
+    /// Axis-aligned box of child `i` (from its oriented box).
+    fn aabb(&self, i: usize) -> ([f64; 3], [f64; 3]) {
+        let (u, v, w) = (
+            Self::col(&self.u, i),
+            Self::col(&self.v, i),
+            Self::col(&self.w, i),
+        );
+        let e = Self::col(&self.e, i);
+        let m = Self::col(&self.c, i);
         let r = [0, 1, 2].map(|k| u[k].abs() * e[0] + v[k].abs() * e[1] + w[k].abs() * e[2]);
         (sub(m, r), add(m, r))
     }
-    /// Squared distance from `p` to the centre of child `c`'s box (orders
-    /// children whose bounds tie, typically both boxes containing `p`).
+    /// Squared distances from `p` to the centres of both children's boxes
+    /// (orders children whose bounds tie, typically both containing `p`).
     #[inline(always)]
-    fn centre_dist2(&self, p: [f64; 3], c: usize) -> f64 {
-        let d = sub(p, widen(self.c[c]));
-        dot(d, d)
+    fn centre_dist2(&self, p: [f64; 3]) -> [f64; 2] {
+        let mut r = [0.0; 2];
+        for k in 0..3 {
+            let c = pair(self.c[k]);
+            for i in 0..2 {
+                let d = p[k] - c[i];
+                r[i] += d * d;
+            }
+        }
+        r
     }
-    /// Squared lower bound of the distance from `p` to child `c`
-    /// (infinite for an empty child).
+    /// Squared lower bounds of the distance from `p` to both children
+    /// (about 1e60 for an empty child).
     #[inline(always)]
-    fn bound2(&self, p: [f64; 3], c: usize) -> f64 {
-        let d = sub(p, widen(self.c[c]));
-        let (u, v) = (widen(self.u[c]), widen(self.v[c]));
-        let w = cross(u, v);
-        let e = widen(self.e[c]);
-        let x = fmax(dot(d, u).abs() - e[0], 0.0);
-        let y = fmax(dot(d, v).abs() - e[1], 0.0);
-        let z = fmax(dot(d, w).abs() - e[2], 0.0);
+    fn bound2(&self, p: [f64; 3]) -> [f64; 2] {
+        let mut d = [[0.0f64; 2]; 3];
+        for k in 0..3 {
+            let c = pair(self.c[k]);
+            for i in 0..2 {
+                d[k][i] = p[k] - c[i];
+            }
+        }
+        let mut r = [0.0f64; 2];
+        for (a, e) in [(&self.u, 0), (&self.v, 1), (&self.w, 2)] {
+            let (x, y, z) = (pair(a[0]), pair(a[1]), pair(a[2]));
+            let ext = pair(self.e[e]);
+            for i in 0..2 {
+                let t = d[0][i] * x[i] + d[1][i] * y[i] + d[2][i] * z[i];
+                let o = fmax(t.abs() - ext[i], 0.0);
+                r[i] += o * o;
+            }
+        }
         // The f32 axes are orthonormal to ~1e-7: deflate accordingly.
-        (x * x + y * y + z * z) * (1.0 - 1e-5)
+        [r[0] * (1.0 - 1e-5), r[1] * (1.0 - 1e-5)]
     }
-    /// Store child `c`.
-    fn set(&mut self, c: usize, b: Obb, child: u32, count: u32) {
-        self.c[c] = b.c;
-        self.u[c] = b.u;
-        self.v[c] = b.v;
-        self.e[c] = b.e;
-        self.child[c] = child;
-        self.count[c] = count;
+    /// Store child `i`.
+    fn set(&mut self, i: usize, b: Obb, child: u32, count: u32) {
+        let w = cross(widen(b.u), widen(b.v)).map(|x| x as f32);
+        for k in 0..3 {
+            self.c[k][i] = b.c[k];
+            self.u[k][i] = b.u[k];
+            self.v[k][i] = b.v[k];
+            self.w[k][i] = w[k];
+            self.e[k][i] = b.e[k];
+        }
+        self.child[i] = child;
+        self.count[i] = count;
     }
 }
 
@@ -404,12 +440,14 @@ pub struct MeshSdf {
     /// Mesh triangles (vertex indices) and their corners.
     triangles: Vec<[u32; 3]>,
     vertices: Vec<[f64; 3]>,
-    /// Unit face normals (zero for degenerate triangles).
-    face_normal: Vec<[f64; 3]>,
+    /// Per BVH slot: unit face normal (zero for a degenerate triangle).
+    slot_normal: Vec<[f64; 3]>,
     /// Angle-weighted vertex pseudo-normals.
     vertex_normal: Vec<[f64; 3]>,
-    /// Per triangle, per edge slot: index into `edge_normal`.
-    edge_of: Vec<[u32; 3]>,
+    /// Per BVH slot: the three vertex indices, then the three edge indices
+    /// (into `edge_normal`) of the triangle; kept in slot order so the sign
+    /// of a query reads one nearby record.
+    slot_feat: Vec<[u32; 6]>,
     /// Edge pseudo-normals (sum of the adjacent unit face normals).
     edge_normal: Vec<[f64; 3]>,
     /// Far-field data per `2 * node + child` (winding-number sign only).
@@ -539,15 +577,18 @@ impl Builder<'_> {
     /// root); returns its index.
     fn build(&mut self, s: usize, e: usize, depth: usize) -> u32 {
         let me = self.nodes.len();
-        let empty = Obb::EMPTY;
-        self.nodes.push(Node {
-            c: [empty.c; 2],
-            u: [empty.u; 2],
-            v: [empty.v; 2],
-            e: [empty.e; 2],
+        let mut node = Node {
+            c: [[0.0; 2]; 3],
+            u: [[0.0; 2]; 3],
+            v: [[0.0; 2]; 3],
+            w: [[0.0; 2]; 3],
+            e: [[0.0; 2]; 3],
             child: [u32::MAX; 2],
             count: [0; 2],
-        });
+        };
+        node.set(0, Obb::EMPTY, u32::MAX, 0);
+        node.set(1, Obb::EMPTY, u32::MAX, 0);
+        self.nodes.push(node);
         let ranges = if e - s <= LEAF {
             [(s, e), (e, e)]
         } else {
@@ -733,15 +774,23 @@ impl MeshSdf {
             ));
             SignMethod::WindingNumber
         };
+        let slot_normal: Vec<[f64; 3]> = idx.iter().map(|&t| face_normal[t as usize]).collect();
+        let slot_feat: Vec<[u32; 6]> = idx
+            .iter()
+            .map(|&t| {
+                let (v, e) = (mesh.triangles[t as usize], edge_of[t as usize]);
+                [v[0], v[1], v[2], e[0], e[1], e[2]]
+            })
+            .collect();
         let mut sdf = MeshSdf {
             nodes,
             slot_tri,
             slot_index: idx,
             triangles: mesh.triangles.clone(),
             vertices: mesh.vertices.clone(),
-            face_normal,
+            slot_normal,
             vertex_normal,
-            edge_of,
+            slot_feat,
             edge_normal,
             far: Vec::new(),
             method,
@@ -873,12 +922,12 @@ impl MeshSdf {
             if COUNT {
                 cost[0] += 1;
             }
-            let d0 = n.bound2(p, 0);
-            let d1 = n.bound2(p, 1);
+            let [d0, d1] = n.bound2(p);
             let first = if d0 != d1 {
                 d0 < d1
             } else {
-                n.centre_dist2(p, 0) <= n.centre_dist2(p, 1)
+                let [c0, c1] = n.centre_dist2(p);
+                c0 <= c1
             };
             let order = if first {
                 [(0, d0), (1, d1)]
@@ -947,16 +996,15 @@ impl MeshSdf {
 
     /// Pseudo-normal of the feature `f` of the triangle in `slot`.
     fn pseudo_normal(&self, slot: usize, f: u8) -> [f64; 3] {
-        let t = self.slot_index[slot] as usize;
         match f {
-            FACE => self.face_normal[t],
+            FACE => self.slot_normal[slot],
             VERT_A | VERT_B | VERT_C => {
-                self.vertex_normal[self.triangles[t][(f - VERT_A) as usize] as usize]
+                self.vertex_normal[self.slot_feat[slot][(f - VERT_A) as usize] as usize]
             }
             _ => {
-                let e = self.edge_of[t][(f - EDGE_AB) as usize];
+                let e = self.slot_feat[slot][3 + (f - EDGE_AB) as usize];
                 if e == u32::MAX {
-                    self.face_normal[t]
+                    self.slot_normal[slot]
                 } else {
                     self.edge_normal[e as usize]
                 }
