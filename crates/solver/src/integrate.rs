@@ -1,15 +1,21 @@
-//! Time integration: the predictor-corrector of AQUAgpusph ("improved
-//! Euler") with one evaluation of the rates per step, the time-step limits
-//! and the penetration guard.
+//! Time integration: a kick-drift leapfrog with one evaluation of the
+//! forces per step, plus the time-step limits and the penetration guard.
 //!
-//! With the rates `a_n, D_n, s_n` of the last evaluation:
+//! Velocities live at half steps. With the state `(r_n, rho_n, u_{n-1/2})`:
 //!
-//!     r_{n+1} = r_n + dt (u_n + s_n) + dt^2/2 a_n
-//!     u*      = u_n + dt a_n,           rho* = rho_n + dt D_n
-//!     (a, D, s)_{n+1} = rates(r_{n+1}, u*, rho*, t_{n+1})
-//!     u_{n+1} = u* + dt/2 (a_{n+1} - a_n),   rho_{n+1} = rho* + dt/2 (D_{n+1} - D_n)
+//!     a_n, s_n   = momentum and shifting at (r_n, rho_n, u_{n-1/2}, t_n)
+//!     u_{n+1/2}  = u_{n-1/2} + dt a_n
+//!     D          = continuity at (r_n, rho_n, u_{n+1/2})
+//!     rho_{n+1}  = rho_n + dt D
+//!     r_{n+1}    = r_n + dt (u_{n+1/2} + s_n)
 //!
-//! i.e. the trapezoidal rule on `u` and `rho` with the predicted state.
+//! The density-velocity (acoustic) pair is then a symplectic leapfrog:
+//! neutrally stable up to `omega dt < 2`, where the "improved Euler" of
+//! AQUAgpusph with lagged rates amplifies undamped oscillations (|g| =
+//! 1.0004 per step at omega dt = 0.2), which made a still tank drift and
+//! blow up. The viscous and Coriolis terms use `u_{n-1/2}` (first order,
+//! dissipative). The state at a step boundary determines the next step, so
+//! a checkpoint continues exactly.
 
 use crate::neighbours::Grid;
 use crate::params::Params;
@@ -49,53 +55,30 @@ pub fn max_norm(v: &[V3]) -> f64 {
         .sqrt() as f64
 }
 
-/// Predictor (in place).
-#[allow(clippy::too_many_arguments)]
-pub fn predictor(
-    dt: f64,
-    pos: &mut [V3],
-    vel: &mut [V3],
-    rho: &mut [f32],
-    acc: &[V3],
-    drho: &[f32],
-    shift: &[V3],
-) {
+/// Kick: `u_{n+1/2} = u_{n-1/2} + dt a_n`.
+pub fn kick(dt: f64, vel: &mut [V3], acc: &[V3]) {
     let dt = dt as f32;
-    let half = 0.5 * dt * dt;
-    let has_s = !shift.is_empty();
-    (pos, vel, rho)
-        .into_par_iter()
-        .enumerate()
-        .for_each(|(i, (x, u, r))| {
-            let a = acc[i];
-            let s = if has_s { shift[i] } else { [0.0; 3] };
-            for k in 0..3 {
-                x[k] += dt * (u[k] + s[k]) + half * a[k];
-                u[k] += dt * a[k];
-            }
-            *r += dt * drho[i];
-        });
+    vel.par_iter_mut().zip(acc.par_iter()).for_each(|(u, a)| {
+        for k in 0..3 {
+            u[k] += dt * a[k];
+        }
+    });
 }
 
-/// Corrector (in place).
-pub fn corrector(
-    dt: f64,
-    vel: &mut [V3],
-    rho: &mut [f32],
-    acc_old: &[V3],
-    drho_old: &[f32],
-    acc: &[V3],
-    drho: &[f32],
-) {
-    let h = 0.5 * dt as f32;
-    (vel, rho)
+/// Drift: `r_{n+1} = r_n + dt (u_{n+1/2} + s_n)`, `rho_{n+1} = rho_n + dt D`.
+pub fn drift(dt: f64, pos: &mut [V3], rho: &mut [f32], vel: &[V3], shift: &[V3], drho: &[f32]) {
+    let dt = dt as f32;
+    let has_s = !shift.is_empty();
+    (pos, rho)
         .into_par_iter()
         .enumerate()
-        .for_each(|(i, (u, r))| {
+        .for_each(|(i, (x, r))| {
+            let u = vel[i];
+            let s = if has_s { shift[i] } else { [0.0; 3] };
             for k in 0..3 {
-                u[k] += h * (acc[i][k] - acc_old[i][k]);
+                x[k] += dt * (u[k] + s[k]);
             }
-            *r += h * (drho[i] - drho_old[i]);
+            *r += dt * drho[i];
         });
 }
 
@@ -113,7 +96,6 @@ pub fn penetration_guard(
     cell: &[u32],
     vel: &mut [V3],
     shift: &mut [V3],
-    acc: &[V3],
 ) -> u64 {
     let dt = dt as f32;
     let reach2 = (2.0 * grid.cell * 0.5) * (2.0 * grid.cell * 0.5);
@@ -137,7 +119,7 @@ pub fn penetration_guard(
                 }
                 let un = dot(*u, n);
                 let sn = dot(*s, n);
-                let d_new = d - dt * (un + sn) - 0.5 * dt * dt * dot(acc[i], n);
+                let d_new = d - dt * (un + sn);
                 if d_new < dmin && un + sn > 0.0 {
                     if un > 0.0 {
                         for k in 0..3 {

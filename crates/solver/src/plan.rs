@@ -43,7 +43,7 @@ pub enum Buffer {
     Normal,
     /// Renormalised density gradient `G_i`.
     DensityGradient,
-    /// Wall pressure `p_b` per element.
+    /// Wall pressure `p_b` and wetness per element.
     WallPressure,
     /// Acceleration `du/dt`.
     Acceleration,
@@ -156,6 +156,12 @@ impl Plan {
             })
         };
         push(K::GridSort, vec![B::Position], vec![B::Cells], vec![]);
+        push(
+            K::WallPressure,
+            vec![B::Position, B::Density, B::Mass, B::Cells, B::Elements],
+            vec![B::WallPressure],
+            vec![],
+        );
         let mut geo_out = vec![B::Gamma, B::WallGradient];
         if p.free_surface {
             geo_out.push(B::WallMoment);
@@ -194,12 +200,6 @@ impl Plan {
             }
             push(K::Gradients, inp, out, vec![]);
         }
-        push(
-            K::WallPressure,
-            vec![B::Position, B::Density, B::Mass, B::Cells, B::Elements],
-            vec![B::WallPressure],
-            vec![],
-        );
         let mut inp = vec![
             B::Position,
             B::Velocity,

@@ -21,9 +21,6 @@ struct Backup {
     vel: Vec<V3>,
     rho: Vec<f32>,
     mass: Vec<f32>,
-    acc: Vec<V3>,
-    drho: Vec<f32>,
-    shift: Vec<V3>,
     counters: GuardCounters,
 }
 
@@ -46,9 +43,6 @@ pub struct Simulation {
     drho: Vec<f32>,
     shift: Vec<V3>,
     // Outputs of the evaluation.
-    acc_new: Vec<V3>,
-    drho_new: Vec<f32>,
-    shift_new: Vec<V3>,
     neighbours: Vec<u32>,
     gamma: Vec<f32>,
     wall_gradient: Vec<V3>,
@@ -60,6 +54,7 @@ pub struct Simulation {
     normal: Vec<V3>,
     grad_rho: Vec<V3>,
     p_wall: Vec<f32>,
+    wet: Vec<f32>,
     backup: Backup,
     scratch3: Vec<V3>,
     scratch1: Vec<f32>,
@@ -70,7 +65,6 @@ pub struct Simulation {
     counters: GuardCounters,
     potential_ref: f64,
     pairs_total: u64,
-    rates_valid: bool,
     last_frame: Option<FrameState>,
     fluid_passes: u64,
 }
@@ -162,9 +156,6 @@ impl Simulation {
             acc: vec![[0.0; 3]; n],
             drho: vec![0.0; n],
             shift: alloc(sh, n, [0.0; 3]),
-            acc_new: vec![[0.0; 3]; n],
-            drho_new: vec![0.0; n],
-            shift_new: alloc(sh, n, [0.0; 3]),
             neighbours: vec![0; n],
             gamma: vec![1.0; n],
             wall_gradient: vec![[0.0; 3]; n],
@@ -176,6 +167,7 @@ impl Simulation {
             normal: alloc(params.normals, n, [0.0; 3]),
             grad_rho: alloc(params.diffusion == Diffusion::Full, n, [0.0; 3]),
             p_wall: vec![0.0; m],
+            wet: vec![1.0; m],
             backup: Backup::default(),
             scratch3: Vec::with_capacity(n),
             scratch1: Vec::with_capacity(n),
@@ -186,7 +178,6 @@ impl Simulation {
             counters: GuardCounters::default(),
             potential_ref: 0.0,
             pairs_total: 0,
-            rates_valid: false,
             last_frame: None,
             fluid_passes,
             params,
@@ -246,16 +237,6 @@ impl Simulation {
         } else {
             ck.density_excess.clone()
         };
-        if !ck.rates.is_empty() {
-            for (i, r) in ck.rates.iter().enumerate() {
-                sim.acc[i] = [r[0], r[1], r[2]];
-                sim.drho[i] = r[3];
-                if !sim.shift.is_empty() {
-                    sim.shift[i] = [r[4], r[5], r[6]];
-                }
-            }
-            sim.rates_valid = true;
-        }
         sim.t = ck.t;
         sim.steps = ck.steps;
         sim.dt_last = ck.dt;
@@ -329,14 +310,10 @@ impl Simulation {
             (Buffer::FreeSurface, self.free_surface.len(), 1),
             (Buffer::Normal, self.normal.len(), 3),
             (Buffer::DensityGradient, self.grad_rho.len(), 3),
-            (Buffer::WallPressure, self.p_wall.len(), 1),
-            (Buffer::Acceleration, self.acc.len() + self.acc_new.len(), 3),
-            (
-                Buffer::DensityRate,
-                self.drho.len() + self.drho_new.len(),
-                1,
-            ),
-            (Buffer::Shifting, self.shift.len() + self.shift_new.len(), 3),
+            (Buffer::WallPressure, self.p_wall.len() + self.wet.len(), 1),
+            (Buffer::Acceleration, self.acc.len(), 3),
+            (Buffer::DensityRate, self.drho.len(), 1),
+            (Buffer::Shifting, self.shift.len(), 3),
             (Buffer::NeighbourCount, self.neighbours.len(), 1),
         ];
         v.retain(|b| b.1 > 0);
@@ -348,12 +325,13 @@ impl Simulation {
         let p = &self.sort.perm;
         permute(&mut self.pos, &mut self.scratch3, p);
         permute(&mut self.vel, &mut self.scratch3, p);
-        permute(&mut self.acc, &mut self.scratch3, p);
         permute(&mut self.shift, &mut self.scratch3, p);
         permute(&mut self.rho, &mut self.scratch1, p);
         permute(&mut self.mass, &mut self.scratch1, p);
-        permute(&mut self.drho, &mut self.scratch1, p);
         permute(&mut self.id, &mut self.scratch_u, p);
+        permute(&mut self.neighbours, &mut self.scratch_u, p);
+        permute(&mut self.free_surface, &mut self.scratch_u, p);
+        permute(&mut self.normal, &mut self.scratch3, p);
     }
 
     fn env(&self) -> Env<'_> {
@@ -391,9 +369,11 @@ impl Simulation {
             start: &self.sort.start,
         };
         let fs = p.free_surface;
+        passes::wall_pressure::run(&env, &view, &fr, &mut self.p_wall, &mut self.wet);
         passes::geometry::run(
             &env,
             &view,
+            &self.wet,
             &mut self.gamma,
             &mut self.wall_gradient,
             if fs {
@@ -411,6 +391,7 @@ impl Simulation {
             passes::renorm::run(
                 &env,
                 &view,
+                &self.gamma,
                 wp,
                 &mut self.renorm,
                 &mut self.lambda,
@@ -430,14 +411,7 @@ impl Simulation {
                 &mut self.normal,
             );
         }
-        passes::wall_pressure::run(&env, &view, &fr, &mut self.p_wall);
         let consts = passes::interaction::Consts {
-            delta_h_c0: if p.diffusion == Diffusion::None {
-                0.0
-            } else {
-                (p.delta * p.h * p.c0) as f32
-            },
-            full_diffusion: p.diffusion == Diffusion::Full,
             mu_k: passes::interaction::mu_k(p.mu),
             mu_wall: if p.wall == WallSlip::NoSlip {
                 p.mu as f32
@@ -454,15 +428,14 @@ impl Simulation {
             gamma: &self.gamma,
             wall_gradient: &self.wall_gradient,
             p_b: &self.p_wall,
-            grad_rho: &self.grad_rho,
+            wet: &self.wet,
             free_surface: &self.free_surface,
             normal: &self.normal,
             l: &self.renorm,
         };
         let out = passes::interaction::Outputs {
-            acc: &mut self.acc_new,
-            drho: &mut self.drho_new,
-            shift: &mut self.shift_new,
+            acc: &mut self.acc,
+            shift: &mut self.shift,
             neighbours: &mut self.neighbours,
         };
         let (pairs, capped) = passes::interaction::run(&env, &consts, &view, &inputs, &fr, out);
@@ -471,17 +444,50 @@ impl Simulation {
         pairs * self.fluid_passes
     }
 
-    /// Advance one time step; `frame(t)` gives the tank kinematics. On a
-    /// guard trip the state is left at the last good step.
+    /// Continuity pass at the current positions and velocities into `drho`.
+    fn continuity(&mut self) {
+        let p = &self.params;
+        let env = Env {
+            grid: &self.grid,
+            k: self.kernel,
+            walls: &self.walls,
+            rho0: p.rho0 as f32,
+            c2: (p.c0 * p.c0) as f32,
+            p0: p.p0 as f32,
+            dr: p.dr as f32,
+        };
+        let view = FluidView {
+            pos: &self.pos,
+            vel: &self.vel,
+            rho: &self.rho,
+            mass: &self.mass,
+            cell: &self.sort.cell,
+            start: &self.sort.start,
+        };
+        let c = passes::continuity::Consts {
+            delta_h_c0: if p.diffusion == Diffusion::None {
+                0.0
+            } else {
+                (p.delta * p.h * p.c0) as f32
+            },
+            full_diffusion: p.diffusion == Diffusion::Full,
+        };
+        passes::continuity::run(
+            &env,
+            &c,
+            &view,
+            &self.gamma,
+            &self.wet,
+            &self.grad_rho,
+            &mut self.drho,
+        );
+    }
+
+    /// Advance one time step (see [`integrate`]); `frame(t)` gives the tank
+    /// kinematics. On a guard trip the state is left at the last good step.
     pub fn step(&mut self, frame: &dyn Fn(f64) -> FrameState) -> Result<StepInfo, SolverError> {
-        let mut pairs = 0u64;
-        if !self.rates_valid {
-            pairs += self.evaluate(&frame(self.t));
-            std::mem::swap(&mut self.acc, &mut self.acc_new);
-            std::mem::swap(&mut self.drho, &mut self.drho_new);
-            std::mem::swap(&mut self.shift, &mut self.shift_new);
-            self.rates_valid = true;
-        }
+        let pairs_pass = self.evaluate(&frame(self.t));
+        let pairs = pairs_pass + pairs_pass / self.fluid_passes;
         let u_max = integrate::max_norm(&self.vel);
         let a_max = integrate::max_norm(&self.acc);
         let dt = integrate::time_step(&self.params, u_max, a_max);
@@ -496,6 +502,7 @@ impl Simulation {
             ));
         }
         self.save_backup();
+        integrate::kick(dt, &mut self.vel, &self.acc);
         if self.params.penetration_guard {
             let fired = integrate::penetration_guard(
                 &self.grid,
@@ -506,34 +513,20 @@ impl Simulation {
                 &self.sort.cell,
                 &mut self.vel,
                 &mut self.shift,
-                &self.acc,
             );
             self.counters.penetration += fired;
         }
-        integrate::predictor(
+        self.continuity();
+        integrate::drift(
             dt,
             &mut self.pos,
-            &mut self.vel,
             &mut self.rho,
-            &self.acc,
-            &self.drho,
+            &self.vel,
             &self.shift,
+            &self.drho,
         );
         self.sort_particles();
         let t_new = self.t + dt;
-        pairs += self.evaluate(&frame(t_new));
-        integrate::corrector(
-            dt,
-            &mut self.vel,
-            &mut self.rho,
-            &self.acc,
-            &self.drho,
-            &self.acc_new,
-            &self.drho_new,
-        );
-        std::mem::swap(&mut self.acc, &mut self.acc_new);
-        std::mem::swap(&mut self.drho, &mut self.drho_new);
-        std::mem::swap(&mut self.shift, &mut self.shift_new);
         if let Some((guard, cause, worst)) = self.check_guards() {
             let trip = GuardTrip {
                 guard: guard.into(),
@@ -574,9 +567,6 @@ impl Simulation {
         b.vel.clone_from(&self.vel);
         b.rho.clone_from(&self.rho);
         b.mass.clone_from(&self.mass);
-        b.acc.clone_from(&self.acc);
-        b.drho.clone_from(&self.drho);
-        b.shift.clone_from(&self.shift);
         b.counters = self.counters;
     }
 
@@ -587,9 +577,6 @@ impl Simulation {
         self.vel.clone_from(&b.vel);
         self.rho.clone_from(&b.rho);
         self.mass.clone_from(&b.mass);
-        self.acc.clone_from(&b.acc);
-        self.drho.clone_from(&b.drho);
-        self.shift.clone_from(&b.shift);
         self.counters = b.counters;
         self.sort_particles();
     }
@@ -679,7 +666,8 @@ impl Simulation {
         let (force, moment) = (0..w.len())
             .into_par_iter()
             .map(|e| {
-                let pb = passes::wall_pressure::element(&env, &view, &fr, e) as f64;
+                // Dry walls (extrapolated p_b below p0) carry the gas pressure p0.
+                let pb = (passes::wall_pressure::element(&env, &view, &fr, e).0 as f64).max(p.p0);
                 let c = w.centroid[e];
                 let s = w.area[e] as f64;
                 let f = [
@@ -691,14 +679,16 @@ impl Simulation {
             })
             .reduce(|| ([0.0; 3], [0.0; 3]), add_pair);
         let mut l = Loads { force, moment };
-        if p.wall == WallSlip::NoSlip && self.rates_valid {
+        if p.wall == WallSlip::NoSlip {
             let mu = p.mu as f32;
             let (fs, ms) = (0..self.pos.len())
                 .into_par_iter()
                 .map(|i| {
                     let x = self.pos[i];
                     let u = self.vel[i];
-                    let scale_i = self.mass[i] / ((p.rho0 as f32 + self.rho[i]) * self.gamma[i]);
+                    let gam =
+                        passes::geometry::particle(&env, &self.wet, x, self.sort.cell[i]).gamma;
+                    let scale_i = self.mass[i] / ((p.rho0 as f32 + self.rho[i]) * gam);
                     let mut acc = ([0.0; 3], [0.0; 3]);
                     self.grid.for_ranges(self.sort.cell[i], &w.start, |a, b| {
                         for e in a..b {
@@ -809,21 +799,6 @@ impl Simulation {
     /// Everything needed to continue exactly.
     pub fn checkpoint(&self) -> Checkpoint {
         let rho0 = self.params.rho0 as f32;
-        let rates = if self.rates_valid {
-            (0..self.pos.len())
-                .map(|i| {
-                    let a = self.acc[i];
-                    let s = if self.shift.is_empty() {
-                        [0.0; 3]
-                    } else {
-                        self.shift[i]
-                    };
-                    [a[0], a[1], a[2], self.drho[i], s[0], s[1], s[2]]
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
         Checkpoint {
             t: self.t,
             steps: self.steps,
@@ -835,7 +810,9 @@ impl Simulation {
             velocity: self.vel.clone(),
             density: self.rho.iter().map(|r| rho0 + r).collect(),
             mass: self.mass.clone(),
-            rates,
+            // The leapfrog state (r_n, rho_n, u_{n-1/2}) determines the next
+            // step fully: no rates are needed.
+            rates: Vec::new(),
             density_excess: self.rho.clone(),
         }
     }

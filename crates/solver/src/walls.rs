@@ -35,6 +35,10 @@ pub struct Walls {
     pub start: Vec<u32>,
     /// Index in the case file of each element.
     pub id: Vec<u32>,
+    /// Geometric Shepard factor just inside the fluid at each element
+    /// (1/2 on a flat face, 1/4 on an edge...): the fluid Shepard sum a
+    /// fully wetted element expects.
+    pub gamma_wet: Vec<f32>,
 }
 
 fn unit(v: [f32; 3]) -> Option<[f32; 3]> {
@@ -93,7 +97,7 @@ impl Walls {
         } else {
             vec![0; m]
         };
-        Ok(Walls {
+        let mut w = Walls {
             centroid: pick3(&b.centroid),
             normal: pick3(&normal),
             tangent: pick3(&tangent),
@@ -102,7 +106,44 @@ impl Walls {
             id: cs.perm.clone(),
             cell: cs.cell,
             start: cs.start,
-        })
+            gamma_wet: Vec::new(),
+        };
+        w.gamma_wet = w.expected_gamma(grid);
+        Ok(w)
+    }
+
+    /// Geometric Shepard factor at `centroid - 1e-3 (2h) n` of each element.
+    fn expected_gamma(&self, grid: &Grid) -> Vec<f32> {
+        use rayon::prelude::*;
+        let h = 0.5 * grid.cell as f64;
+        let f = |v: [f32; 3]| [v[0] as f64, v[1] as f64, v[2] as f64];
+        (0..self.len())
+            .into_par_iter()
+            .map(|e| {
+                let c = f(self.centroid[e]);
+                let n = f(self.normal[e]);
+                let eps = 2e-3 * h;
+                let x = [c[0] - eps * n[0], c[1] - eps * n[1], c[2] - eps * n[2]];
+                let mut g = 1.0;
+                grid.for_ranges(self.cell[e], &self.start, |a, b| {
+                    for k in a..b {
+                        let ck = f(self.centroid[k]);
+                        let d2 = (0..3).map(|i| (ck[i] - x[i]).powi(2)).sum::<f64>();
+                        if d2 < 4.0 * h * h {
+                            g += shepard_term(
+                                x,
+                                ck,
+                                f(self.normal[k]),
+                                f(self.tangent[k]),
+                                self.area[k] as f64,
+                                h,
+                            );
+                        }
+                    }
+                });
+                (g as f32).max(crate::params::GAMMA_FLOOR)
+            })
+            .collect()
     }
 
     /// Number of elements.

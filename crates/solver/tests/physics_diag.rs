@@ -9,7 +9,15 @@ use slosh_solver::{FrameState, Simulation};
 fn diag() {
     let h_fill = 0.1;
     let dr = h_fill / 8.0;
-    let mut spec = BoxSpec::new([0.15, 0.05, 0.2], dr, h_fill);
+    let wy: f64 = std::env::var("WIDTH")
+        .ok()
+        .and_then(|w| w.parse().ok())
+        .unwrap_or(0.05);
+    let lz: f64 = std::env::var("LZ")
+        .ok()
+        .and_then(|w| w.parse().ok())
+        .unwrap_or(0.2);
+    let mut spec = BoxSpec::new([0.15, wy, lz], dr, h_fill);
     spec.extra_toml = std::env::var("EXTRA")
         .unwrap_or_default()
         .replace("\\n", "\n");
@@ -22,6 +30,16 @@ fn diag() {
         k += 1;
         if k % 100 == 0 {
             let sn = s.snapshot();
+            let (im, _) = sn
+                .velocity
+                .iter()
+                .enumerate()
+                .map(|(i, v)| (i, v[0] * v[0] + v[1] * v[1] + v[2] * v[2]))
+                .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+            eprintln!(
+                "  fastest {} at {:?} u {:?} rho {}",
+                im, sn.position[im], sn.velocity[im], sn.density[im]
+            );
             let dmax = sn
                 .density
                 .iter()

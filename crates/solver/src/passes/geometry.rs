@@ -1,7 +1,8 @@
 //! Geometry pass: Shepard factor `gamma_i` (geometric formula), the wall
 //! sum `sum_b W_ib n_b s_b` and, with free-surface detection, the wall part
 //! of `B_i` (symmetric part of `sum_b (r_b - r_i) (x) n_b W_ib s_b`).
-//! Walls only; recomputed every step since particles move.
+//! Walls only; recomputed every step since particles move. Each element
+//! is weighted by its wetness (1 under the liquid, 0 when dry).
 
 use super::{Env, FluidView, Sym, V3};
 use crate::params::GAMMA_FLOOR;
@@ -21,7 +22,7 @@ pub struct GeometryOut {
 
 /// One particle.
 #[inline]
-pub fn particle(env: &Env, x: V3, cell: u32) -> GeometryOut {
+pub fn particle(env: &Env, wet: &[f32], x: V3, cell: u32) -> GeometryOut {
     let w = env.walls;
     let h = env.k.h as f64;
     let xd = [x[0] as f64, x[1] as f64, x[2] as f64];
@@ -39,8 +40,13 @@ pub fn particle(env: &Env, x: V3, cell: u32) -> GeometryOut {
             let n = w.normal[e];
             let s = w.area[e];
             let f64v = |v: V3| [v[0] as f64, v[1] as f64, v[2] as f64];
-            gamma += shepard_term(xd, f64v(c), f64v(n), f64v(w.tangent[e]), s as f64, h);
-            let ws = env.k.w(r2.sqrt()) * s;
+            let om = wet[e];
+            if om <= 0.0 {
+                continue;
+            }
+            gamma +=
+                om as f64 * shepard_term(xd, f64v(c), f64v(n), f64v(w.tangent[e]), s as f64, h);
+            let ws = env.k.w(r2.sqrt()) * s * om;
             super::axpy(&mut g, ws, n);
             m[0] += r[0] * n[0] * ws;
             m[1] += r[1] * n[1] * ws;
@@ -61,6 +67,7 @@ pub fn particle(env: &Env, x: V3, cell: u32) -> GeometryOut {
 pub fn run(
     env: &Env,
     f: &FluidView,
+    wet: &[f32],
     gamma: &mut [f32],
     wall_gradient: &mut [V3],
     wall_moment: Option<&mut [Sym]>,
@@ -70,7 +77,7 @@ pub fn run(
             .into_par_iter()
             .enumerate()
             .for_each(|(i, (ga, wg, m))| {
-                let o = particle(env, f.pos[i], f.cell[i]);
+                let o = particle(env, wet, f.pos[i], f.cell[i]);
                 *ga = o.gamma;
                 *wg = o.wall_gradient;
                 *m = o.wall_moment;
@@ -79,7 +86,7 @@ pub fn run(
             .into_par_iter()
             .enumerate()
             .for_each(|(i, (ga, wg))| {
-                let o = particle(env, f.pos[i], f.cell[i]);
+                let o = particle(env, wet, f.pos[i], f.cell[i]);
                 *ga = o.gamma;
                 *wg = o.wall_gradient;
             }),

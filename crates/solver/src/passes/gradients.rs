@@ -92,15 +92,14 @@ pub fn particle(
         out.grad_rho = super::sym_mul(li, gsum);
     }
     if fs.is_some() {
-        out.free_surface = if lam_i <= LAMBDA_SURFACE {
-            1
-        } else if lam_i > LAMBDA_INTERIOR {
-            0
-        } else if n_c == [0.0; 3] || occupied {
-            0
-        } else {
-            1
-        };
+        // Interior above 0.75, free surface at or below 0.2; candidates in
+        // between are interior when the umbrella region holds a neighbour
+        // (or when no normal could be formed).
+        let candidate_free = lam_i > LAMBDA_SURFACE
+            && lam_i <= LAMBDA_INTERIOR
+            && n_c != [0.0; 3]
+            && !occupied;
+        out.free_surface = (lam_i <= LAMBDA_SURFACE || candidate_free) as u32;
         let g = super::sym_mul(li, lsum);
         let gn = super::dot(g, g).sqrt();
         // lambda varies by O(1) across the surface layer, |grad lambda| ~ 1/h;

@@ -1,13 +1,6 @@
 //! Interaction pass: the rates of one particle.
 //!
-//! - continuity with the δ term, divided by `gamma_i` (boundary-integral
-//!   renormalisation, Ferrand et al. 2013):
-//!   `drho/dt = [-rho_i (sum_j (u_j-u_i).gradW V_j + sum_b (u_b-u_i).n_b W s_b)
-//!   + delta h c0 sum_j psi_ij.gradW V_j] / gamma_i`, `u_b = 0` (tank frame).
-//!   `psi_ij . grad_i W_ij = 2 F [(rho_j - rho_i) - (G_i + G_j).r_ij / 2]`
-//!   (full form) or without `G` (simple). No wall term for the diffusion
-//!   (our choice: homogeneous Neumann for the non-hydrostatic part; the full
-//!   form subtracts the linear part, so the truncated sum is consistent).
+//! (continuity and the δ term are in [`super::continuity`]).
 //! - momentum: `du/dt = g_frame - [sum_j (p_i+p_j) gradW V_j + sum_b (p_i+p_b) W n_b s_b]
 //!   / (rho_i gamma_i) + mu K sum_j pi_ij gradW V_j / (rho_i gamma_i)`
 //!   (+ no-slip wall shear `2 mu (u_b - u_i)_t / (rho_i max(d, dr)) W s_b / gamma_i`,
@@ -28,13 +21,12 @@ use rayon::prelude::*;
 /// Whether the wall consistency correction of the pressure force is applied.
 pub const WALL_CORRECTION: bool = true;
 
+/// Whether the pressure gradient is renormalised by the completed moment matrix.
+pub const RENORMALISE_PRESSURE: bool = true;
+
 /// Scheme constants of the pass.
 #[derive(Debug, Clone, Copy)]
 pub struct Consts {
-    /// `delta h c0` (0 without diffusion).
-    pub delta_h_c0: f32,
-    /// Whether the full (renormalised) δ form is used.
-    pub full_diffusion: bool,
     /// `mu K`.
     pub mu_k: f32,
     /// `mu` (for the no-slip wall term; 0 when free-slip).
@@ -60,8 +52,8 @@ pub struct Inputs<'a> {
     pub wall_gradient: &'a [V3],
     /// Wall pressure per element.
     pub p_b: &'a [f32],
-    /// `G` (full diffusion).
-    pub grad_rho: &'a [V3],
+    /// Wetness per element.
+    pub wet: &'a [f32],
     /// Free-surface flags (empty: no treatment).
     pub free_surface: &'a [u32],
     /// Normals (empty: none).
@@ -75,8 +67,6 @@ pub struct Inputs<'a> {
 pub struct Rates {
     /// `du/dt`.
     pub acc: V3,
-    /// `drho/dt`.
-    pub drho: f32,
     /// Shifting velocity.
     pub shift: V3,
     /// Fluid neighbours.
@@ -100,22 +90,19 @@ pub fn particle(
     let drho_i = f.rho[i];
     let rho_i = env.rho0 + drho_i;
     let p_i = env.pressure(drho_i);
-    let gi = if c.full_diffusion {
-        inp.grad_rho[i]
-    } else {
-        [0.0; 3]
-    };
     let has_fs = !inp.free_surface.is_empty();
     let has_n = !inp.normal.is_empty();
     let ni = if has_n { inp.normal[i] } else { [0.0; 3] };
     let st = c.sigma > 0.0;
     let h2_eps = 0.01 * env.k.h * env.k.h;
     let mut accp = [0f32; 3];
+    // Completed moment matrix A = sum_j r (x) grad W V_j + sum_b n (x) (r_b - r_i) W s_b,
+    // row-major; the fluid part is symmetric and kept apart.
+    let mut am = [0f32; 9];
+    let mut bf = [0f32; 6];
     let mut vis = [0f32; 3];
     let mut sh = [0f32; 3];
     let mut col = [0f32; 3];
-    let mut div = 0f32;
-    let mut dif = 0f32;
     let mut nb = 0u32;
     let mut near_surface = false;
     env.grid.for_ranges(f.cell[i], f.start, |s, e| {
@@ -132,17 +119,15 @@ pub fn particle(
             let fv = fk * f.mass[j] / rho_j;
             let p_j = env.pressure(f.rho[j]);
             super::axpy(&mut accp, (p_i + p_j) * fv, r);
+            bf[0] += r[0] * r[0] * fv;
+            bf[1] += r[1] * r[1] * fv;
+            bf[2] += r[2] * r[2] * fv;
+            bf[3] += r[0] * r[1] * fv;
+            bf[4] += r[0] * r[2] * fv;
+            bf[5] += r[1] * r[2] * fv;
             let du = super::sub(f.vel[j], ui);
             let dur = super::dot(du, r);
-            div += dur * fv;
             super::axpy(&mut vis, dur / (r2 + h2_eps) * fv, r);
-            let mut drho = f.rho[j] - drho_i;
-            if c.full_diffusion {
-                let gj = inp.grad_rho[j];
-                drho -= 0.5
-                    * ((gi[0] + gj[0]) * r[0] + (gi[1] + gj[1]) * r[1] + (gi[2] + gj[2]) * r[2]);
-            }
-            dif += 2.0 * drho * fv;
             if c.shifting {
                 let q = w * c.inv_w_dr;
                 let q2 = q * q;
@@ -184,10 +169,14 @@ pub fn particle(
                 continue;
             }
             let n = w.normal[b];
-            let ws = env.k.w(r2.sqrt()) * w.area[b];
+            let ws = env.k.w(r2.sqrt()) * w.area[b] * inp.wet[b];
             super::axpy(&mut accp, (p_i + inp.p_b[b]) * ws, n);
             let un = super::dot(ui, n);
-            div -= un * ws;
+            for a in 0..3 {
+                for b2 in 0..3 {
+                    am[3 * a + b2] += n[a] * r[b2] * ws;
+                }
+            }
             nn[0] += n[0] * n[0] * ws;
             nn[1] += n[1] * n[1] * ws;
             nn[2] += n[2] * n[2] * ws;
@@ -232,9 +221,52 @@ pub fn particle(
     let gamma = inp.gamma[i];
     let inv_rg = 1.0 / (rho_i * gamma);
     let g = fr.at(xi, ui);
+    // Pressure gradient renormalised by A^-1 (our choice) rather than
+    // 1/gamma_i: A = gamma_i I in the continuum, and with A the operator is
+    // exact for a linear pressure field whatever the truncation (walls,
+    // edges, corners), so the hydrostatic state is in balance to round-off.
+    // Falls back to 1/gamma_i when A is ill-conditioned.
+    let grad_p = if RENORMALISE_PRESSURE {
+        let mut a = am;
+        a[0] += bf[0];
+        a[4] += bf[1];
+        a[8] += bf[2];
+        a[1] += bf[3];
+        a[3] += bf[3];
+        a[2] += bf[4];
+        a[6] += bf[4];
+        a[5] += bf[5];
+        a[7] += bf[5];
+        // Blend towards gamma I where A is ill-conditioned (free surface,
+        // splashes), where the renormalised form is unstable: weight 1 when
+        // the smallest eigenvalue of sym(A) / gamma exceeds 0.9, 0 below 0.6.
+        let sa = [
+            a[0],
+            a[4],
+            a[8],
+            0.5 * (a[1] + a[3]),
+            0.5 * (a[2] + a[6]),
+            0.5 * (a[5] + a[7]),
+        ];
+        let wgt = ((super::sym_min_eigenvalue(&sa) / gamma - 0.6) / 0.3).clamp(0.0, 1.0);
+        for k in 0..9 {
+            let id = if k % 4 == 0 { gamma } else { 0.0 };
+            a[k] = id + wgt * (a[k] - id);
+        }
+        match inverse3(&a, 0.05 * gamma * gamma * gamma) {
+            Some(l) => [
+                (l[0] * accp[0] + l[1] * accp[1] + l[2] * accp[2]) / rho_i,
+                (l[3] * accp[0] + l[4] * accp[1] + l[5] * accp[2]) / rho_i,
+                (l[6] * accp[0] + l[7] * accp[1] + l[8] * accp[2]) / rho_i,
+            ],
+            None => super::scale(inv_rg, accp),
+        }
+    } else {
+        super::scale(inv_rg, accp)
+    };
     let mut acc = [0f32; 3];
     for k in 0..3 {
-        acc[k] = g[k] + (-accp[k] + c.mu_k * vis[k] + wall_shear[k]) * inv_rg;
+        acc[k] = g[k] - grad_p[k] + (c.mu_k * vis[k] + wall_shear[k]) * inv_rg;
     }
     if st {
         let cw = inp.wall_gradient[i];
@@ -242,7 +274,6 @@ pub fn particle(
         let delta_s = super::dot(cc, cc).sqrt();
         super::axpy(&mut acc, -c.sigma / rho_i * divn * delta_s, ni);
     }
-    let drho = (-rho_i * div + c.delta_h_c0 * dif) / gamma;
     let mut shift = [0f32; 3];
     let mut capped = false;
     if c.shifting {
@@ -267,19 +298,40 @@ pub fn particle(
     }
     Rates {
         acc,
-        drho,
         shift,
         neighbours: nb,
         capped,
     }
 }
 
+/// Inverse of a general 3x3 (row-major), `None` when `det <= min_det`.
+#[inline(always)]
+fn inverse3(a: &[f32; 9], min_det: f32) -> Option<[f32; 9]> {
+    let c00 = a[4] * a[8] - a[5] * a[7];
+    let c01 = a[5] * a[6] - a[3] * a[8];
+    let c02 = a[3] * a[7] - a[4] * a[6];
+    let det = a[0] * c00 + a[1] * c01 + a[2] * c02;
+    if det.is_nan() || det <= min_det {
+        return None;
+    }
+    let d = 1.0 / det;
+    Some([
+        c00 * d,
+        (a[2] * a[7] - a[1] * a[8]) * d,
+        (a[1] * a[5] - a[2] * a[4]) * d,
+        c01 * d,
+        (a[0] * a[8] - a[2] * a[6]) * d,
+        (a[2] * a[3] - a[0] * a[5]) * d,
+        c02 * d,
+        (a[1] * a[6] - a[0] * a[7]) * d,
+        (a[0] * a[4] - a[1] * a[3]) * d,
+    ])
+}
+
 /// Output buffers of the pass.
 pub struct Outputs<'a> {
     /// `du/dt`.
     pub acc: &'a mut [V3],
-    /// `drho/dt`.
-    pub drho: &'a mut [f32],
     /// Shifting velocity (empty when off).
     pub shift: &'a mut [V3],
     /// Neighbour counts.
@@ -297,26 +349,24 @@ pub fn run(
 ) -> (u64, u64) {
     let one = |i: usize| particle(env, c, f, inp, fr, i);
     if c.shifting {
-        (out.acc, out.drho, out.shift, out.neighbours)
+        (out.acc, out.shift, out.neighbours)
             .into_par_iter()
             .enumerate()
-            .map(|(i, (a, d, s, n))| {
+            .map(|(i, (a, s, n))| {
                 let r = one(i);
                 *a = r.acc;
-                *d = r.drho;
                 *s = r.shift;
                 *n = r.neighbours;
                 (r.neighbours as u64, r.capped as u64)
             })
             .reduce(|| (0, 0), |x, y| (x.0 + y.0, x.1 + y.1))
     } else {
-        (out.acc, out.drho, out.neighbours)
+        (out.acc, out.neighbours)
             .into_par_iter()
             .enumerate()
-            .map(|(i, (a, d, n))| {
+            .map(|(i, (a, n))| {
                 let r = one(i);
                 *a = r.acc;
-                *d = r.drho;
                 *n = r.neighbours;
                 (r.neighbours as u64, 0)
             })

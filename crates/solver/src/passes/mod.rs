@@ -4,7 +4,11 @@
 //!
 //! Conventions: `r = r_j - r_i`, `grad_i W_ij = F(|r|) r`, `V_j = m_j / rho_j`,
 //! densities are stored as `rho - rho0`.
+//!
+//! Loops index the buffers explicitly, as the shaders will.
+#![allow(clippy::needless_range_loop)]
 
+pub mod continuity;
 pub mod geometry;
 pub mod gradients;
 pub mod interaction;
@@ -73,7 +77,7 @@ pub fn sym_det(a: &Sym) -> f32 {
 #[inline(always)]
 pub fn sym_inverse_or_identity(a: &Sym, min_det: f32) -> Sym {
     let det = sym_det(a);
-    if !(det > min_det) {
+    if det.is_nan() || det <= min_det {
         return SYM_I;
     }
     let [xx, yy, zz, xy, xz, yz] = *a;

@@ -36,7 +36,13 @@ pub struct RenormOut {
 
 /// One particle; returns also its fluid pair count.
 #[inline]
-pub fn particle(env: &Env, f: &FluidView, i: usize, wp: Option<&WallParts>) -> (RenormOut, u32) {
+pub fn particle(
+    env: &Env,
+    f: &FluidView,
+    gamma: &[f32],
+    i: usize,
+    wp: Option<&WallParts>,
+) -> (RenormOut, u32) {
     let xi = f.pos[i];
     let mut b = [0f32; 6];
     let mut nu = [0f32; 3];
@@ -60,7 +66,9 @@ pub fn particle(env: &Env, f: &FluidView, i: usize, wp: Option<&WallParts>) -> (
             super::axpy(&mut nu, fv, r);
         }
     });
-    let l = sym_inverse_or_identity(&b, MIN_DET);
+    // B ~ gamma I next to walls: the conditioning threshold scales with gamma^3.
+    let gi = gamma[i];
+    let l = sym_inverse_or_identity(&b, MIN_DET * gi * gi * gi);
     let (lambda, cand) = match wp {
         Some(w) => {
             let g = w.gamma[i];
@@ -90,6 +98,7 @@ pub fn particle(env: &Env, f: &FluidView, i: usize, wp: Option<&WallParts>) -> (
 pub fn run(
     env: &Env,
     f: &FluidView,
+    gamma: &[f32],
     wp: Option<WallParts>,
     l: &mut [Sym],
     lambda: &mut [f32],
@@ -100,7 +109,7 @@ pub fn run(
             .into_par_iter()
             .enumerate()
             .map(|(i, (l, la, c))| {
-                let (o, n) = particle(env, f, i, Some(&w));
+                let (o, n) = particle(env, f, gamma, i, Some(&w));
                 *l = o.l;
                 *la = o.lambda;
                 *c = o.cand;
@@ -111,7 +120,7 @@ pub fn run(
             .par_iter_mut()
             .enumerate()
             .map(|(i, l)| {
-                let (o, n) = particle(env, f, i, None);
+                let (o, n) = particle(env, f, gamma, i, None);
                 *l = o.l;
                 n as u64
             })

@@ -11,9 +11,13 @@ use rayon::prelude::*;
 /// Floor of the wall Shepard sum.
 pub const GAMMA_B_FLOOR: f32 = 1e-6;
 
-/// One element.
+/// One element: `(p_b, wetness)`. The wetness `omega_b = min(1, gamma_b /
+/// gamma_wet,b)` compares the fluid Shepard sum with what a fully wetted
+/// element at that place would see (1/2 on a flat face): 1 under the
+/// liquid, 0 on dry walls (our choice; dry walls are then treated like the
+/// void above a free surface).
 #[inline]
-pub fn element(env: &Env, f: &FluidView, fr: &FrameAcc, e: usize) -> f32 {
+pub fn element(env: &Env, f: &FluidView, fr: &FrameAcc, e: usize) -> (f32, f32) {
     let w = env.walls;
     let xb = w.centroid[e];
     let g = fr.at(xb, [0.0; 3]);
@@ -32,12 +36,18 @@ pub fn element(env: &Env, f: &FluidView, fr: &FrameAcc, e: usize) -> f32 {
             den += wv;
         }
     });
-    num / den.max(GAMMA_B_FLOOR)
+    let p = num / den.max(GAMMA_B_FLOOR);
+    (p, (den / w.gamma_wet[e]).min(1.0))
 }
 
 /// All elements.
-pub fn run(env: &Env, f: &FluidView, fr: &FrameAcc, p_b: &mut [f32]) {
-    p_b.par_iter_mut()
+pub fn run(env: &Env, f: &FluidView, fr: &FrameAcc, p_b: &mut [f32], wet: &mut [f32]) {
+    (p_b, wet)
+        .into_par_iter()
         .enumerate()
-        .for_each(|(e, p)| *p = element(env, f, fr, e));
+        .for_each(|(e, (p, w))| {
+            let (pp, ww) = element(env, f, fr, e);
+            *p = pp;
+            *w = ww;
+        });
 }

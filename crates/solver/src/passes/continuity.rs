@@ -1,0 +1,93 @@
+//! Continuity pass, with the δ term, divided by `gamma_i` (boundary-integral
+//! renormalisation, Ferrand et al. 2013):
+//!
+//!     drho/dt = [ -rho_i (sum_j (u_j - u_i).gradW V_j + sum_b (u_b - u_i).n_b W_ib s_b)
+//!                 + delta h c0 sum_j psi_ij.gradW V_j ] / gamma_i,     u_b = 0 (tank frame)
+//!
+//! `psi_ij . grad_i W_ij = 2 F [(rho_j - rho_i) - (G_i + G_j).r_ij / 2]`
+//! (full form) or without `G` (simple). No wall term for the diffusion (our
+//! choice: homogeneous Neumann for the non-hydrostatic part; the full form
+//! subtracts the linear part, so the truncated sum stays consistent). Wall
+//! elements are weighted by their wetness. Run with the half-step velocity
+//! of the leapfrog (see `integrate`).
+
+use super::{Env, FluidView, V3};
+use rayon::prelude::*;
+
+/// Constants of the pass.
+#[derive(Debug, Clone, Copy)]
+pub struct Consts {
+    /// `delta h c0` (0 without diffusion).
+    pub delta_h_c0: f32,
+    /// Full (renormalised) δ form.
+    pub full_diffusion: bool,
+}
+
+/// One particle.
+#[inline]
+pub fn particle(
+    env: &Env,
+    c: &Consts,
+    f: &FluidView,
+    gamma: &[f32],
+    wet: &[f32],
+    grad_rho: &[V3],
+    i: usize,
+) -> f32 {
+    let xi = f.pos[i];
+    let ui = f.vel[i];
+    let drho_i = f.rho[i];
+    let gi = if c.full_diffusion {
+        grad_rho[i]
+    } else {
+        [0.0; 3]
+    };
+    let mut div = 0f32;
+    let mut dif = 0f32;
+    env.grid.for_ranges(f.cell[i], f.start, |s, e| {
+        for j in s..e {
+            let r = super::sub(f.pos[j], xi);
+            let r2 = super::dot(r, r);
+            if r2 >= env.k.support2 || j == i {
+                continue;
+            }
+            let fv = env.k.f(r2.sqrt()) * f.mass[j] / (env.rho0 + f.rho[j]);
+            div += super::dot(super::sub(f.vel[j], ui), r) * fv;
+            let mut d = f.rho[j] - drho_i;
+            if c.full_diffusion {
+                let gj = grad_rho[j];
+                d -= 0.5
+                    * ((gi[0] + gj[0]) * r[0] + (gi[1] + gj[1]) * r[1] + (gi[2] + gj[2]) * r[2]);
+            }
+            dif += 2.0 * d * fv;
+        }
+    });
+    let w = env.walls;
+    env.grid.for_ranges(f.cell[i], &w.start, |s, e| {
+        for b in s..e {
+            let r = super::sub(w.centroid[b], xi);
+            let r2 = super::dot(r, r);
+            if r2 >= env.k.support2 {
+                continue;
+            }
+            div -= super::dot(ui, w.normal[b]) * env.k.w(r2.sqrt()) * w.area[b] * wet[b];
+        }
+    });
+    (-(env.rho0 + drho_i) * div + c.delta_h_c0 * dif) / gamma[i]
+}
+
+/// All particles.
+#[allow(clippy::too_many_arguments)]
+pub fn run(
+    env: &Env,
+    c: &Consts,
+    f: &FluidView,
+    gamma: &[f32],
+    wet: &[f32],
+    grad_rho: &[V3],
+    drho: &mut [f32],
+) {
+    drho.par_iter_mut()
+        .enumerate()
+        .for_each(|(i, d)| *d = particle(env, c, f, gamma, wet, grad_rho, i));
+}
