@@ -282,10 +282,11 @@ impl Mesh {
         }
         // Per bucket: (vertex, representative) of duplicates, and distinct
         // vertices.
-        let found: Vec<(Vec<(u32, u32)>, Vec<u32>)> = buckets
+        type Found = (Vec<(u32, u32)>, Vec<u32>);
+        let found: Vec<Found> = buckets
             .into_par_iter()
             .map(|b| {
-                b.sort_unstable_by(|x, y| (x.0, x.1, x.2).cmp(&(y.0, y.1, y.2)));
+                b.sort_unstable();
                 let mut dups = Vec::new();
                 let mut distinct = Vec::new();
                 let mut i = 0;
