@@ -90,9 +90,13 @@ pub enum PassKind {
     Gradients,
     /// Wall pressure per element (fluid loop around each element).
     WallPressure,
-    /// Continuity, momentum, shifting, surface tension (fluid and wall loops).
+    /// Momentum, shifting, surface tension (fluid and wall loops).
     Interaction,
-    /// Predictor-corrector update and guards.
+    /// Leapfrog kick `u += dt a` and the penetration guard.
+    Kick,
+    /// Continuity with the δ term at the half-step velocity.
+    Continuity,
+    /// Leapfrog drift of positions and densities, and the guards.
     Integrate,
     /// Force and moment reduction over the elements.
     Loads,
@@ -211,11 +215,8 @@ impl Plan {
             B::WallGradient,
             B::WallPressure,
         ];
-        let mut out = vec![B::Acceleration, B::DensityRate, B::NeighbourCount];
-        let mut opts = vec![format!("diffusion={:?}", p.diffusion).to_lowercase()];
-        if p.diffusion == Diffusion::Full {
-            inp.push(B::DensityGradient);
-        }
+        let mut out = vec![B::Acceleration, B::NeighbourCount];
+        let mut opts: Vec<String> = vec![];
         if p.shifting {
             out.push(B::Shifting);
             opts.push("shifting".into());
@@ -247,11 +248,31 @@ impl Plan {
             inp.push(B::Shifting);
         }
         push(
-            K::Integrate,
-            inp,
-            vec![B::Position, B::Velocity, B::Density],
+            K::Kick,
+            vec![B::Velocity, B::Acceleration],
+            vec![B::Velocity],
             vec![],
         );
+        let mut cinp = vec![
+            B::Position,
+            B::Velocity,
+            B::Density,
+            B::Mass,
+            B::Cells,
+            B::Elements,
+            B::Gamma,
+            B::WallPressure,
+        ];
+        if p.diffusion == Diffusion::Full {
+            cinp.push(B::DensityGradient);
+        }
+        push(
+            K::Continuity,
+            cinp,
+            vec![B::DensityRate],
+            vec![format!("diffusion={:?}", p.diffusion).to_lowercase()],
+        );
+        push(K::Integrate, inp, vec![B::Position, B::Density], vec![]);
         push(K::Loads, vec![B::WallPressure, B::Elements], vec![], vec![]);
         let mut buffers: Vec<BufferSpec> = Vec::new();
         for pass in &passes {
