@@ -249,12 +249,14 @@ impl Mesh {
             h
         };
         const BITS: u32 = 12;
-        let items: Vec<(u64, [u64; 3], u32)> = (0..n as u32)
-            .into_par_iter()
-            .filter(|&i| used[i as usize])
-            .map(|i| {
-                let b = verts[i as usize].map(coord_bits);
-                (hash(&b), b, i)
+        // Every vertex gets an item (an indexed collect is much faster than
+        // a filtered one); unused vertices are skipped when scanning.
+        let items: Vec<(u64, [u64; 3], u32)> = verts
+            .par_iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let b = p.map(coord_bits);
+                (hash(&b), b, i as u32)
             })
             .collect();
         let mut start = vec![0usize; (1 << BITS) + 1];
@@ -291,9 +293,15 @@ impl Mesh {
                 let mut distinct = Vec::new();
                 let mut i = 0;
                 while i < b.len() {
+                    if !used[b[i].2 as usize] {
+                        i += 1;
+                        continue;
+                    }
                     let mut j = i + 1;
                     while j < b.len() && b[j].0 == b[i].0 && b[j].1 == b[i].1 {
-                        dups.push((b[j].2, b[i].2));
+                        if used[b[j].2 as usize] {
+                            dups.push((b[j].2, b[i].2));
+                        }
                         j += 1;
                     }
                     distinct.push(b[i].2);
