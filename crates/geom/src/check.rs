@@ -71,22 +71,28 @@ impl EdgeTable {
     /// Build the table; half-edges whose two ends are the same vertex are
     /// left out (they belong to degenerate triangles and bound nothing).
     pub(crate) fn new(triangles: &[[u32; 3]]) -> Self {
-        let mut half: Vec<(u64, u32)> = triangles
-            .par_iter()
+        // Three entries per triangle (an indexed collect); half-edges with
+        // equal ends get the key u64::MAX, sort last and are cut off.
+        let mut half: Vec<(u64, u32)> = vec![(0, 0); 3 * triangles.len()];
+        half.par_chunks_mut(3)
+            .zip(triangles.par_iter())
             .enumerate()
-            .flat_map_iter(|(t, tri)| {
-                (0..3).filter_map(move |k| {
+            .for_each(|(t, (h, tri))| {
+                for k in 0..3 {
                     let (u, v) = (tri[k], tri[(k + 1) % 3]);
-                    if u == v {
-                        None
+                    let (a, b) = if u < v { (u, v) } else { (v, u) };
+                    let key = if u == v {
+                        u64::MAX
                     } else {
-                        let (a, b) = if u < v { (u, v) } else { (v, u) };
-                        Some((((a as u64) << 32) | b as u64, (3 * t + k) as u32))
-                    }
-                })
-            })
-            .collect();
+                        ((a as u64) << 32) | b as u64
+                    };
+                    h[k] = (key, (3 * t + k) as u32);
+                }
+            });
         half.par_sort_unstable();
+        while half.last().is_some_and(|h| h.0 == u64::MAX) {
+            half.pop();
+        }
         let mut runs = Vec::with_capacity(half.len() / 2 + 1);
         let mut i = 0;
         while i < half.len() {
