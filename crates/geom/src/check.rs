@@ -337,7 +337,7 @@ impl Mesh {
                 .filter(|&v| verts[v as usize].iter().all(|x| x.is_finite()))
                 .collect();
             let pts: Vec<[f64; 3]> = finite.iter().map(|&v| verts[v as usize]).collect();
-            if let Ok(tree) = kiddo::ImmutableKdTree::<f64, 3>::new_from_slice(&pts) {
+            if let Ok(tree) = kiddo::ImmutableKdTree::<f64, 3>::new_from_slice_parallel(&pts) {
                 let r2 = tol * tol;
                 const CHUNK: usize = 8192;
                 let pairs: Vec<(u32, u32)> = (0..pts.len().div_ceil(CHUNK))
