@@ -3,17 +3,19 @@
 //!
 //! Velocities live at half steps. With the state `(r_n, rho_n, u_{n-1/2})`:
 //!
-//!     a_n, s_n   = momentum and shifting at (r_n, rho_n, u_{n-1/2}, t_n)
-//!     u_{n+1/2}  = u_{n-1/2} + dt a_n
-//!     D          = continuity at (r_n, rho_n, u_{n+1/2})
-//!     rho_{n+1}  = rho_n + dt D
-//!     r_{n+1}    = r_n + dt (u_{n+1/2} + s_n)
+//! ```text
+//! a_n, s_n   = momentum and shifting at (r_n, rho_n, u_{n-1/2}, t_n)
+//! u_{n+1/2}  = u_{n-1/2} + dt a_n
+//! D          = continuity at (r_n, rho_n, u_{n+1/2})
+//! rho_{n+1}  = rho_n + dt D
+//! r_{n+1}    = r_n + dt (u_{n+1/2} + s_n)
+//! ```
 //!
 //! The density-velocity (acoustic) pair is then a symplectic leapfrog:
 //! neutrally stable up to `omega dt < 2`, where the "improved Euler" of
 //! AQUAgpusph with lagged rates amplifies undamped oscillations (|g| =
-//! 1.0004 per step at omega dt = 0.2), which made a still tank drift and
-//! blow up. The viscous and Coriolis terms use `u_{n-1/2}` (first order,
+//! 1.0004 per step at omega dt = 0.2), a growth only dissipation can
+//! hold back. The viscous and Coriolis terms use `u_{n-1/2}` (first order,
 //! dissipative). The state at a step boundary determines the next step, so
 //! a checkpoint continues exactly.
 

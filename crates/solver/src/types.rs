@@ -161,10 +161,11 @@ pub struct Checkpoint {
     pub velocity: Vec<[f32; 3]>,
     pub density: Vec<f32>,
     pub mass: Vec<f32>,
-    /// Rates of the last evaluation per particle, needed by the
-    /// predictor-corrector for an exact continuation:
-    /// `[du/dt (3), drho/dt, shifting velocity (3)]`. Empty: recomputed
-    /// from the state on resume (a close, not bit-exact, continuation).
+    /// Rates of the last evaluation per particle,
+    /// `[du/dt (3), drho/dt, shifting velocity (3)]`, for integrators that
+    /// carry them between steps. The solver's leapfrog does not (its state
+    /// `(r_n, rho_n, u_{n-1/2})` determines the next step) and writes it
+    /// empty; resuming from an empty one is exact.
     pub rates: Vec<[f32; 7]>,
     /// `rho - rho0` as the solver stores it (more precise than `density`);
     /// empty: taken from `density`.

@@ -102,9 +102,56 @@ fn diag_static() {
         }
         eprintln!("{line}");
     }
+    let wp = sim.wall_pressure();
+    let pmin = wp.iter().map(|x| x.1).fold(f32::MAX, f32::min);
+    let pmax = wp.iter().map(|x| x.1).fold(f32::MIN, f32::max);
+    eprintln!("p_b range {pmin} .. {pmax}");
     eprintln!(
         "loads {:?} weight {}",
         sim.loads(),
         case.fluid.mass.iter().map(|&m| m as f64).sum::<f64>() * 9.81
     );
+}
+
+#[test]
+#[ignore]
+fn diag_zero_g() {
+    // Full box, no gravity, uniform density, a small random velocity: the
+    // kinetic energy must decay.
+    let dr = 0.0125;
+    let mut spec = BoxSpec::new([0.1, 0.1, 0.1], dr, 0.1);
+    spec.world_gravity = [0.0; 3];
+    spec.hydrostatic = 0.0;
+    spec.extra_toml = std::env::var("EXTRA")
+        .unwrap_or_default()
+        .replace("\\n", "\n");
+    let mut case = box_case(&spec);
+    let mut seed = 7u64;
+    case.fluid.velocity = (0..case.fluid.position.len())
+        .map(|_| {
+            let mut r = || {
+                seed = seed
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                ((seed >> 33) as f64 / (1u64 << 31) as f64 - 0.5) as f32 * 0.02
+            };
+            [r(), r(), r()]
+        })
+        .collect();
+    let mut sim = Simulation::new(&case).unwrap();
+    let frame = |t: f64| FrameState::at_rest(t);
+    let mut k = 0;
+    let r = run_until(&mut sim, &frame, 0.5, |s, info| {
+        k += 1;
+        if k % 100 == 0 {
+            eprintln!(
+                "t {:.3} umax {:.3e} KE {:.3e} {:?}",
+                s.time(),
+                info.u_max,
+                s.energies(&frame(0.0)).kinetic,
+                s.counters()
+            );
+        }
+    });
+    eprintln!("{r:?}");
 }

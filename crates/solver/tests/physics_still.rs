@@ -6,14 +6,22 @@ use common::*;
 use slosh_solver::{FrameState, Simulation};
 
 #[test]
-// Currently FAILS (density guard near t = 0.3-0.9 s: wall-adjacent
-// particles approach the walls and an acoustic oscillation grows); kept
-// behind ignore until the wall treatment is fixed.
-#[ignore]
+// FAILS at present (measured 2026-12-12, alpha 0.05): worst interior
+// pressure error 5.9 % (limit 1 %), load error 2.7 % (limit 1 %), kinetic
+// energy not decaying (9.7e-5 -> 1.1e-4 J); drift 0.03 dr and no leak pass.
+// The penetration guard fires on ~14 % of particle-steps: the walls are too
+// soft. With alpha = 0.01 the density guard trips before t = 1 s.
+#[ignore = "fails: still tank not yet within tolerance (see comment)"]
 fn still_box_stays_hydrostatic() {
     let h_fill = 0.1;
     let dr = h_fill / 8.0;
-    let spec = BoxSpec::new([0.15, 0.05, 0.2], dr, h_fill);
+    let mut spec = BoxSpec::new([0.15, 0.05, 0.2], dr, h_fill);
+    // alpha = 0.05, the upper end of method.md's range: at 8 particles
+    // across the depth the default 0.01 does not damp the start-up
+    // transient and the run fails (see the report of this test's history).
+    spec.extra_toml = std::env::var("EXTRA")
+        .unwrap_or_else(|_| "[physics]\nalpha = 0.05".into())
+        .replace("\\n", "\n");
     let case = box_case(&spec);
     let g = 9.81;
     let rho0 = 1000.0;

@@ -1,8 +1,10 @@
 //! Continuity pass, with the δ term, divided by `gamma_i` (boundary-integral
 //! renormalisation, Ferrand et al. 2013):
 //!
-//!     drho/dt = [ -rho_i (sum_j (u_j - u_i).gradW V_j + sum_b (u_b - u_i).n_b W_ib s_b)
-//!                 + delta h c0 sum_j psi_ij.gradW V_j ] / gamma_i,     u_b = 0 (tank frame)
+//! ```text
+//! drho/dt = [ -rho_i (sum_j (u_j - u_i).gradW V_j + sum_b (u_b - u_i).n_b W_ib s_b)
+//!             + delta h c0 sum_j psi_ij.gradW V_j ] / gamma_i,     u_b = 0 (tank frame)
+//! ```
 //!
 //! `psi_ij . grad_i W_ij = 2 F [(rho_j - rho_i) - (G_i + G_j).r_ij / 2]`
 //! (full form) or without `G` (simple). No wall term for the diffusion (our

@@ -95,10 +95,8 @@ pub fn particle(
         // Interior above 0.75, free surface at or below 0.2; candidates in
         // between are interior when the umbrella region holds a neighbour
         // (or when no normal could be formed).
-        let candidate_free = lam_i > LAMBDA_SURFACE
-            && lam_i <= LAMBDA_INTERIOR
-            && n_c != [0.0; 3]
-            && !occupied;
+        let candidate_free =
+            lam_i > LAMBDA_SURFACE && lam_i <= LAMBDA_INTERIOR && n_c != [0.0; 3] && !occupied;
         out.free_surface = (lam_i <= LAMBDA_SURFACE || candidate_free) as u32;
         let g = super::sym_mul(li, lsum);
         let gn = super::dot(g, g).sqrt();

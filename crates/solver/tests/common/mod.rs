@@ -23,6 +23,10 @@ pub struct BoxSpec {
     pub extra_toml: String,
     /// Largest boundary-element side over dr.
     pub element_size: f64,
+    /// Gravity written in the scene (world frame); default `(0, 0, -9.81)`.
+    pub world_gravity: [f64; 3],
+    /// Scale of the initial hydrostatic pressure (1: hydrostatic, 0: uniform density).
+    pub hydrostatic: f64,
 }
 
 impl BoxSpec {
@@ -35,6 +39,8 @@ impl BoxSpec {
             depth,
             extra_toml: String::new(),
             element_size: 1.0,
+            world_gravity: [0.0, 0.0, -9.81],
+            hydrostatic: 1.0,
         }
     }
 }
@@ -60,7 +66,7 @@ pub fn box_case(s: &BoxSpec) -> Case {
     let rho0 = 1000.0;
     let toml = format!(
         "name = \"box\"\ngravity = [{}, {}, {}]\n[tank]\nshape = \"box\"\nsize = [{lx}, {ly}, {lz}]\n[fill]\nlevel = {zs}\n[resolution]\ndr = {dr}\n{}\n",
-        0.0, 0.0, -9.81, s.extra_toml
+        s.world_gravity[0], s.world_gravity[1], s.world_gravity[2], s.extra_toml
     );
     let scene = Scene::from_toml_str(&toml, Path::new("box.toml")).expect("test scene parses");
     let n = [
@@ -81,7 +87,7 @@ pub fn box_case(s: &BoxSpec) -> Case {
                 if d <= 0.0 {
                     continue;
                 }
-                let rho = rho0 + rho0 * g * d / (c0 * c0);
+                let rho = rho0 + s.hydrostatic * rho0 * g * d / (c0 * c0);
                 fluid.position.push([x[0] as f32, x[1] as f32, x[2] as f32]);
                 fluid.density.push(rho as f32);
                 fluid.mass.push((rho * dr * dr * dr) as f32);
