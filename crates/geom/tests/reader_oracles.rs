@@ -53,12 +53,12 @@ fn stl_matches_stl_io() {
         }
         for (t, face) in oracle.faces.iter().enumerate() {
             let c = ours.corners(t);
-            for k in 0..3 {
-                let v = oracle.vertices[face.vertices[k]];
-                for d in 0..3 {
+            for (k, (ck, &vi)) in c.iter().zip(&face.vertices).enumerate() {
+                let v = oracle.vertices[vi];
+                for (d, &a) in ck.iter().enumerate() {
                     // Both parse the same decimal or f32 text; ours keeps f64,
                     // so compare at f32 resolution of the coordinate.
-                    let (a, b) = (c[k][d], v[d] as f64);
+                    let b = v[d] as f64;
                     assert!(
                         (a - b).abs() <= 1e-6 * a.abs().max(1.0),
                         "{} triangle {t} corner {k}: {a} vs {b}",
@@ -90,11 +90,10 @@ fn obj_matches_tobj() {
         for m in &models {
             for tri in m.mesh.indices.chunks_exact(3) {
                 let c = ours.corners(t);
-                for k in 0..3 {
-                    let i = tri[k] as usize;
-                    for d in 0..3 {
+                for (k, (ck, &i)) in c.iter().zip(tri).enumerate() {
+                    let i = i as usize;
+                    for (d, &a) in ck.iter().enumerate() {
                         let b = m.mesh.positions[3 * i + d] as f64;
-                        let a = c[k][d];
                         assert!(
                             (a - b).abs() <= 1e-6 * a.abs().max(1.0),
                             "{} triangle {t} corner {k}: {a} vs {b}",
