@@ -666,8 +666,11 @@ impl Simulation {
         let (force, moment) = (0..w.len())
             .into_par_iter()
             .map(|e| {
-                // Dry walls (extrapolated p_b below p0) carry the gas pressure p0.
-                let pb = (passes::wall_pressure::element(&env, &view, &fr, e).0 as f64).max(p.p0);
+                // Blend with the wetness: dry walls carry the gas pressure p0,
+                // wetted ones the extrapolated p_b (unclamped, so the noise
+                // of p_b around p0 near the surface does not bias the loads).
+                let (pb, wet) = passes::wall_pressure::element(&env, &view, &fr, e);
+                let pb = p.p0 + wet as f64 * (pb as f64 - p.p0);
                 let c = w.centroid[e];
                 let s = w.area[e] as f64;
                 let f = [

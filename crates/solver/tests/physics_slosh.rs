@@ -99,8 +99,8 @@ fn run_case(l: f64, dr: f64) -> f64 {
 }
 
 #[test]
-// Measured: 3.85 % (fitted 11.43 vs 11.89 rad/s), 22 s: fails 3 %.
-#[ignore = "fails at 3.85 % and takes 22 s"]
+// Measured: 6.55 % (fitted 11.11 vs 11.89 rad/s), 22 s: fails 3 %.
+#[ignore = "fails at 6.55 % and takes 22 s"]
 fn first_mode_frequency_coarse() {
     // 8 particles across the depth, a shorter tank (L = 0.2 m, 16 particles
     // long); 3 % (validation.md).
@@ -109,7 +109,7 @@ fn first_mode_frequency_coarse() {
 }
 
 #[test]
-// Measured: 0.05 % (fitted 8.951 vs 8.956 rad/s), 40 s.
+// Measured: 1.97 % (fitted 8.779 vs 8.956 rad/s), 40 s.
 #[ignore = "about 40 s"]
 fn first_mode_frequency() {
     // 8 particles across the depth, L = 0.3 m.

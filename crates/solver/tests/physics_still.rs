@@ -6,11 +6,13 @@ use common::*;
 use slosh_solver::{FrameState, Simulation};
 
 #[test]
-// FAILS at present (measured 2026-12-12, alpha 0.05): worst interior
-// pressure error 5.9 % (limit 1 %), load error 2.7 % (limit 1 %), kinetic
-// energy not decaying (9.7e-5 -> 1.1e-4 J); drift 0.03 dr and no leak pass.
-// The penetration guard fires on ~14 % of particle-steps: the walls are too
-// soft. With alpha = 0.01 the density guard trips before t = 1 s.
+// FAILS at present (measured 2026-12-12, alpha 0.05, 8 across the depth):
+// time-averaged layer pressure error 5.7 % of rho0 g H (limit 1 %; the
+// particles sit ~45 Pa above rho0 g depth at every depth), vertical load
+// error 1.9 % (limit 1 %), kinetic energy not decaying (5.3e-5 -> 1.0e-4 J);
+// drift 0.07 dr and no leak pass. The penetration guard fires on ~13 % of
+// particle-steps: the walls are too soft. With alpha = 0.01 the density
+// guard trips before t = 1 s.
 #[ignore = "fails: still tank not yet within tolerance (see comment)"]
 fn still_box_stays_hydrostatic() {
     let h_fill = 0.1;
@@ -40,13 +42,35 @@ fn still_box_stays_hydrostatic() {
     let t_end = 10.0 * (h_fill / g).sqrt();
     let mut ke = Vec::new();
     let mut fz = Vec::new();
+    // Time-averaged pressure per dr-thick depth layer over the last quarter
+    // (sum of p, sum of depth, count).
+    let nl = (h_fill / dr).round() as usize;
+    let mut layers = vec![(0.0f64, 0.0f64, 0usize); nl];
+    let mut k = 0usize;
     run_until(&mut sim, &frame, t_end, |s, _| {
+        k += 1;
         ke.push((s.time(), s.energies(&frame(s.time())).kinetic));
         if s.time() > 0.5 * t_end {
             fz.push(s.loads().force[2]);
         }
+        if s.time() > 0.75 * t_end && k.is_multiple_of(5) {
+            let sn = s.snapshot();
+            for i in 0..sn.mass.len() {
+                let depth = zb + h_fill - sn.position[i][2] as f64;
+                let l = ((depth / dr).floor().max(0.0) as usize).min(nl - 1);
+                layers[l].0 += sn.pressure[i] as f64;
+                layers[l].1 += depth;
+                layers[l].2 += 1;
+            }
+        }
     })
     .unwrap();
+    // Layers deeper than 2 dr (the top two hold the free surface).
+    let layer_err = layers
+        .iter()
+        .filter(|s| s.2 > 0 && s.1 / s.2 as f64 > 2.0 * dr)
+        .map(|s| (s.0 / s.2 as f64 - rho0 * g * s.1 / s.2 as f64).abs() / (rho0 * g * h_fill))
+        .fold(0.0f64, f64::max);
     let snap = sim.snapshot();
     let z1 = top_mean(&snap);
     let drift = (z1 - z0).abs();
@@ -72,13 +96,16 @@ fn still_box_stays_hydrostatic() {
         .filter(|p| (0..3).any(|k| (p[k] as f64).abs() > 0.5 * spec.size[k]))
         .count();
     eprintln!(
-        "still box: n {n}, steps {}, pressure err {worst:.4}, drift {:.3} dr, load err {load_err:.4}, KE first {ke_first:.3e} last {ke_last:.3e} (M g H = {:.3e}), outside {outside}, counters {:?}",
+        "still box: n {n}, steps {}, time-averaged layer pressure err {layer_err:.4}, worst particle (instantaneous) {worst:.4}, drift {:.3} dr, load err {load_err:.4}, KE first {ke_first:.3e} last {ke_last:.3e} (M g H = {:.3e}), outside {outside}, counters {:?}",
         sim.steps(),
         drift / dr,
         mass * g * h_fill,
         sim.counters()
     );
-    assert!(worst < 0.01, "interior pressure error {worst}");
+    // The field, time-averaged over the last quarter: an undamped acoustic
+    // (breathing) mode of a few per cent makes the instantaneous particle
+    // values a measure of that mode rather than of the hydrostatic field.
+    assert!(layer_err < 0.01, "interior pressure error {layer_err}");
     assert!(drift < 0.5 * dr, "surface drift {drift}");
     assert!(load_err < 0.01, "vertical load error {load_err}");
     assert!(ke_last < ke_first, "kinetic energy not decaying");

@@ -9,10 +9,9 @@ use slosh_solver::Simulation;
 
 #[test]
 // FAILS at present (measured, 8 across the depth, alpha 0.05): wall-pressure
-// moment 0.1749 N m against 0.1615 analytic (8.3 %); the particles' own
-// weight moment is 0.1549 (the settling fluid), so the wall-pressure
-// reduction is 13 % above the momentum balance.
-#[ignore = "fails: 8.3 % moment error (limit 2 %)"]
+// moment 0.1671 N m against 0.1615 analytic (3.5 %, limit 2 %); the
+// particles' own weight moment is 0.1556.
+#[ignore = "fails: 3.5 % moment error (limit 2 %)"]
 fn tilted_box_moment_matches_hydrostatics() {
     let (l, w, hgt, d, dr) = (0.3, 0.05, 0.2, 0.1, 0.0125);
     let g = 9.81;

@@ -11,8 +11,8 @@ use rayon::prelude::*;
 /// Floor of the wall Shepard sum.
 pub const GAMMA_B_FLOOR: f32 = 1e-6;
 
-/// One element: `(p_b, wetness)`. The wetness `omega_b = min(1, gamma_b /
-/// gamma_wet,b)` compares the fluid Shepard sum with what a fully wetted
+/// One element: `(p_b, wetness)`. The wetness
+/// `omega_b = clamp((gamma_b / gamma_wet,b - 0.2) / 0.6, 0, 1)` compares the fluid Shepard sum with what a fully wetted
 /// element at that place would see (1/2 on a flat face): 1 under the
 /// liquid, 0 on dry walls (our choice; dry walls are then treated like the
 /// void above a free surface).
@@ -37,7 +37,9 @@ pub fn element(env: &Env, f: &FluidView, fr: &FrameAcc, e: usize) -> (f32, f32) 
         }
     });
     let p = num / den.max(GAMMA_B_FLOOR);
-    (p, (den / w.gamma_wet[e]).min(1.0))
+    // Ramp from 0 at 20 % to 1 at 80 % of the wetted value, so that the
+    // discrete sum's few-per-cent deficit under the liquid still gives 1.
+    (p, ((den / w.gamma_wet[e] - 0.2) / 0.6).clamp(0.0, 1.0))
 }
 
 /// All elements.
