@@ -433,8 +433,10 @@ pub enum SignMethod {
 /// winding-number and vertical ray queries.
 pub struct MeshSdf {
     nodes: Vec<Node>,
-    /// Per BVH slot: corner a, b - a, c - a.
-    slot_tri: Vec<[[f64; 3]; 3]>,
+    /// Per BVH slot: corner a, b - a, c - a and the unit face normal (zero
+    /// for a degenerate triangle; its plane distance is a cheap lower bound
+    /// of the distance to the triangle).
+    slot_tri: Vec<[[f64; 3]; 4]>,
     /// Per BVH slot: the mesh triangle.
     slot_index: Vec<u32>,
     /// Mesh triangles (vertex indices) and their corners.
@@ -685,13 +687,6 @@ impl MeshSdf {
         };
         b.build(0, nt, 0);
         let Builder { idx, nodes, .. } = b;
-        let slot_tri: Vec<[[f64; 3]; 3]> = idx
-            .par_iter()
-            .map(|&t| {
-                let c = corners[t as usize];
-                [c[0], sub(c[1], c[0]), sub(c[2], c[0])]
-            })
-            .collect();
 
         // Topology and pseudo-normals.
         let face_normal: Vec<[f64; 3]> = corners
@@ -775,6 +770,18 @@ impl MeshSdf {
             SignMethod::WindingNumber
         };
         let slot_normal: Vec<[f64; 3]> = idx.iter().map(|&t| face_normal[t as usize]).collect();
+        let slot_tri: Vec<[[f64; 3]; 4]> = idx
+            .par_iter()
+            .map(|&t| {
+                let c = corners[t as usize];
+                [
+                    c[0],
+                    sub(c[1], c[0]),
+                    sub(c[2], c[0]),
+                    face_normal[t as usize],
+                ]
+            })
+            .collect();
         let slot_feat: Vec<[u32; 6]> = idx
             .iter()
             .map(|&t| {
@@ -819,7 +826,7 @@ impl MeshSdf {
                     let e = s + node.count[c] as usize;
                     let parts: Vec<([f64; 3], [f64; 3])> = (s..e)
                         .map(|i| {
-                            let [a, ab, ac] = self.slot_tri[i];
+                            let [a, ab, ac, _] = self.slot_tri[i];
                             let n = scale(cross(ab, ac), 0.5);
                             let cen = add(a, scale(add(ab, ac), 1.0 / 3.0));
                             (cen, n)
@@ -905,7 +912,7 @@ impl MeshSdf {
         let mut best_slot = 0usize;
         let mut best_q = p;
         let mut best_f = FACE;
-        if let Some(&[a, ab, ac]) = self.slot_tri.get(hint) {
+        if let Some(&[a, ab, ac, _]) = self.slot_tri.get(hint) {
             let (q, f) = closest_on_triangle(p, a, ab, ac);
             let dq = sub(p, q);
             // Slightly above, so that the traversal still finds a tie.
@@ -946,7 +953,11 @@ impl MeshSdf {
                         cost[1] += cnt;
                     }
                     for i in s..s + cnt {
-                        let [a, ab, ac] = self.slot_tri[i];
+                        let [a, ab, ac, nrm] = self.slot_tri[i];
+                        let h = dot(sub(p, a), nrm);
+                        if h * h >= best {
+                            continue;
+                        }
                         let (q, f) = closest_on_triangle(p, a, ab, ac);
                         let dq = sub(p, q);
                         let d2 = dot(dq, dq);
@@ -1070,7 +1081,7 @@ impl MeshSdf {
                 } else if n.count[c] > 0 {
                     let s = n.child[c] as usize;
                     for i in s..s + n.count[c] as usize {
-                        let [a, ab, ac] = self.slot_tri[i];
+                        let [a, ab, ac, _] = self.slot_tri[i];
                         sum += solid_angle([a, add(a, ab), add(a, ac)], p);
                     }
                 } else {
@@ -1111,7 +1122,7 @@ impl MeshSdf {
                 }
                 let s = n.child[c] as usize;
                 for i in s..s + n.count[c] as usize {
-                    let [a, ab, ac] = self.slot_tri[i];
+                    let [a, ab, ac, _] = self.slot_tri[i];
                     let det = ab[0] * ac[1] - ab[1] * ac[0];
                     if det == 0.0 {
                         continue;
@@ -1278,12 +1289,16 @@ impl Sdf for MeshSdf {
             })
             .collect();
         keys.par_sort_unstable();
-        let vals: Vec<f64> = keys
+        // Gather the points in curve order first: a pass of independent
+        // loads overlaps its cache misses, where the queries would stall on
+        // each one.
+        let sorted: Vec<[f64; 3]> = keys.par_iter().map(|&(_, i)| pts[i as usize]).collect();
+        let vals: Vec<f64> = sorted
             .par_chunks(256)
             .flat_map_iter(|chunk| {
                 let mut hint = usize::MAX;
-                chunk.iter().map(move |&(_, i)| {
-                    let (d, slot) = self.signed_distance_hint(pts[i as usize], hint);
+                chunk.iter().map(move |&p| {
+                    let (d, slot) = self.signed_distance_hint(p, hint);
                     hint = slot;
                     d
                 })

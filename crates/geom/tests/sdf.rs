@@ -432,3 +432,116 @@ fn unwelded_soup_falls_back_to_winding_number() {
         assert!((d - e).abs() < 1e-9, "{p:?}: {d} vs {e}");
     }
 }
+
+/// Closed outward torus (major radius 1, minor 0.3) on an `nu x nv` grid.
+fn torus(nu: usize, nv: usize) -> Mesh {
+    let mut m = Mesh {
+        group_names: vec!["torus".into()],
+        ..Default::default()
+    };
+    for i in 0..nu {
+        for j in 0..nv {
+            let u = 2.0 * std::f64::consts::PI * i as f64 / nu as f64;
+            let v = 2.0 * std::f64::consts::PI * j as f64 / nv as f64;
+            let r = 1.0 + 0.3 * v.cos();
+            m.vertices.push([r * u.cos(), r * u.sin(), 0.3 * v.sin()]);
+        }
+    }
+    let id = |i: usize, j: usize| ((i % nu) * nv + j % nv) as u32;
+    for i in 0..nu {
+        for j in 0..nv {
+            m.triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            m.triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    m.group = vec![0; m.triangles.len()];
+    m
+}
+
+/// Distance from `p` to triangle `t` by a route independent of the
+/// library's: projection onto the plane when it falls inside (barycentric
+/// test), else the nearest of the three edges.
+fn tri_distance(p: [f64; 3], t: [[f64; 3]; 3]) -> f64 {
+    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let seg = |a: [f64; 3], b: [f64; 3]| {
+        let d = sub(b, a);
+        let s = (dot(sub(p, a), d) / dot(d, d)).clamp(0.0, 1.0);
+        let q = [a[0] + s * d[0], a[1] + s * d[1], a[2] + s * d[2]];
+        dot(sub(p, q), sub(p, q)).sqrt()
+    };
+    let (u, v, w) = (sub(t[1], t[0]), sub(t[2], t[0]), sub(p, t[0]));
+    let (uu, uv, vv, wu, wv) = (dot(u, u), dot(u, v), dot(v, v), dot(w, u), dot(w, v));
+    let den = uu * vv - uv * uv;
+    let s = (vv * wu - uv * wv) / den;
+    let r = (uu * wv - uv * wu) / den;
+    if s >= 0.0 && r >= 0.0 && s + r <= 1.0 {
+        let q = [0, 1, 2].map(|k| t[0][k] + s * u[k] + r * v[k]);
+        return dot(sub(p, q), sub(p, q)).sqrt();
+    }
+    seg(t[0], t[1]).min(seg(t[1], t[2])).min(seg(t[2], t[0]))
+}
+
+#[test]
+fn batch_matches_brute_force_on_sphere_and_torus() {
+    for (name, m) in [
+        ("icosphere", icosphere(3, 0.5, [0.1, -0.2, 0.3])),
+        ("torus", torus(40, 16)),
+    ] {
+        let sdf = MeshSdf::new(&m).unwrap();
+        assert_eq!(sdf.sign_method(), SignMethod::PseudoNormal, "{name}");
+        let bb = m.bbox();
+        let size = bb.size().iter().fold(0.0f64, |a, &b| a.max(b));
+        let mut rng = Rng(11);
+        let mut pts = Vec::new();
+        // Uniform in the box padded by 10 %.
+        for _ in 0..1500 {
+            pts.push([0, 1, 2].map(|k| {
+                let (lo, hi) = (bb.min[k] - 0.1 * size, bb.max[k] + 0.1 * size);
+                lo + (hi - lo) * rng.next()
+            }));
+        }
+        // Far outside the box (up to 100 sizes away).
+        for _ in 0..200 {
+            pts.push(rng.point(-100.0 * size, 100.0 * size));
+        }
+        // On the surface: random points of random triangles.
+        let mut on = Vec::new();
+        for _ in 0..300 {
+            let t = m.corners((rng.next() * m.len() as f64) as usize % m.len());
+            let (mut s, mut r) = (rng.next(), rng.next());
+            if s + r > 1.0 {
+                (s, r) = (1.0 - s, 1.0 - r);
+            }
+            on.push(pts.len());
+            pts.push(
+                [0, 1, 2].map(|k| t[0][k] + s * (t[1][k] - t[0][k]) + r * (t[2][k] - t[0][k])),
+            );
+        }
+        let batch = sdf.signed_distance_batch(&pts);
+        for (i, &p) in pts.iter().enumerate() {
+            let exact = (0..m.len())
+                .map(|t| tri_distance(p, m.corners(t)))
+                .fold(f64::INFINITY, f64::min);
+            let d = batch[i];
+            // Both are exact in real arithmetic; rounding of O(1e-16) per
+            // operation gives well under 1e-9 of the distance (plus an
+            // absolute 1e-12 of the size for points on the surface).
+            let tol = 1e-9 * exact + 1e-12 * size;
+            assert!(
+                (d.abs() - exact).abs() <= tol,
+                "{name} {p:?}: {d} vs {exact}"
+            );
+            // Same answer as the single query.
+            let single = sdf.signed_distance(p);
+            assert!((single - d).abs() <= tol, "{name} {p:?}: {single} vs {d}");
+            if on.contains(&i) {
+                assert!(d.abs() < 1e-12 * size, "{name} {p:?} on the surface: {d}");
+            } else if exact > 1e-6 * size {
+                // Sign against the brute-force winding number.
+                let inside = sdf.winding_number(p) > 0.5;
+                assert_eq!(d < 0.0, inside, "{name} {p:?}: {d}");
+            }
+        }
+    }
+}
