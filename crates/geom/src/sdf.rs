@@ -3,7 +3,8 @@
 //! [`MeshSdf`] answers distance, closest-point, inside/outside, winding
 //! number and vertical ray queries against a triangle mesh through a
 //! bounding volume hierarchy (binned SAH, leaves of at most 4 triangles,
-//! flattened nodes that hold the boxes of both children).
+//! flattened nodes that hold the boxes of both children; closest-point
+//! queries walk a copy collapsed to four-wide nodes with f32 bounds).
 //!
 //! The sign comes from angle-weighted pseudo-normals (Baerentzen & Aanaes
 //! 2005) when the mesh is closed and consistently oriented, which is exact
@@ -175,6 +176,9 @@ const LEAF: usize = 4;
 const MEDIAN_DEPTH: usize = 40;
 /// Traversal stack size (depth is at most `MEDIAN_DEPTH + log2(n)`).
 const STACK: usize = 96;
+/// Stack of the four-wide traversal (three entries per level of at most
+/// `STACK / 2 + 1` levels).
+const STACK4: usize = 3 * (STACK / 2 + 1);
 /// Far-field acceptance of the hierarchical winding number: a subtree is
 /// expanded when the point is farther than `BETA` times its radius.
 const BETA: f64 = 3.0;
@@ -205,6 +209,108 @@ struct Node {
     e: [[f32; 2]; 3],
     child: [u32; 2],
     count: [u32; 2],
+}
+
+/// A four-wide node of the closest-point hierarchy, collapsed from two
+/// levels of the binary one: the oriented boxes of up to four children in
+/// f32 lanes (`c[k][i]`: coordinate `k` of child `i`), so that all four
+/// bounds are computed in one pass of four-wide vector code. `count[i] > 0`:
+/// child `i` is a leaf of `count[i]` triangles from slot `child[i]`;
+/// `count[i] == 0`: node `child[i]` (or nothing when `u32::MAX`).
+#[derive(Clone, Copy)]
+#[repr(C, align(64))]
+struct Node4 {
+    c: [[f32; 4]; 3],
+    u: [[f32; 4]; 3],
+    v: [[f32; 4]; 3],
+    w: [[f32; 4]; 3],
+    e: [[f32; 4]; 3],
+    child: [u32; 4],
+    count: [u32; 4],
+}
+
+impl Node4 {
+    /// Lower bounds of the squared distance from `p` (in f32, `p32`) to the
+    /// four children (infinite for an empty child). The f32 arithmetic
+    /// errs by a few 1e-7 of `|p| + |p - c|`; each bound is lowered by 1e-6
+    /// of that, so it stays a lower bound.
+    #[inline(always)]
+    fn bound2(&self, p32: [f32; 3], pn: f32) -> [f32; 4] {
+        let mut d = [[0.0f32; 4]; 3];
+        let mut m = [pn; 4];
+        for k in 0..3 {
+            for i in 0..4 {
+                d[k][i] = p32[k] - self.c[k][i];
+                m[i] += d[k][i].abs();
+            }
+        }
+        let mut r = [0.0f32; 4];
+        for (a, e) in [(&self.u, 0), (&self.v, 1), (&self.w, 2)] {
+            for i in 0..4 {
+                let t = d[0][i] * a[0][i] + d[1][i] * a[1][i] + d[2][i] * a[2][i];
+                let o = t.abs() - self.e[e][i] - 1e-6 * m[i];
+                let o = if o > 0.0 { o } else { 0.0 };
+                r[i] += o * o;
+            }
+        }
+        r
+    }
+}
+
+/// Collapse the binary hierarchy into four-wide nodes (root first).
+fn collapse(nodes: &[Node]) -> Vec<Node4> {
+    let mut out: Vec<Node4> = Vec::with_capacity(nodes.len() / 2 + 1);
+    fn go(nodes: &[Node], n: usize, out: &mut Vec<Node4>) -> u32 {
+        let me = out.len();
+        out.push(Node4 {
+            c: [[1e30; 4]; 3],
+            u: [[1.0; 4], [0.0; 4], [0.0; 4]],
+            v: [[0.0; 4], [1.0; 4], [0.0; 4]],
+            w: [[0.0; 4], [0.0; 4], [1.0; 4]],
+            e: [[0.0; 4]; 3],
+            child: [u32::MAX; 4],
+            count: [0; 4],
+        });
+        // Entries: (binary node, child slot) whose box becomes a lane.
+        let mut lanes: Vec<(usize, usize)> = Vec::with_capacity(4);
+        for c in 0..2 {
+            let b = &nodes[n];
+            if b.child[c] == u32::MAX {
+                continue;
+            }
+            if b.count[c] > 0 {
+                lanes.push((n, c));
+            } else {
+                let k = b.child[c] as usize;
+                for j in 0..2 {
+                    if nodes[k].child[j] != u32::MAX {
+                        lanes.push((k, j));
+                    }
+                }
+            }
+        }
+        for (i, &(bn, bc)) in lanes.iter().enumerate() {
+            let b = &nodes[bn];
+            let w = cross(Node::col(&b.u, bc), Node::col(&b.v, bc));
+            for k in 0..3 {
+                out[me].c[k][i] = b.c[k][bc];
+                out[me].u[k][i] = b.u[k][bc];
+                out[me].v[k][i] = b.v[k][bc];
+                out[me].w[k][i] = w[k] as f32;
+                out[me].e[k][i] = b.e[k][bc];
+            }
+            let (child, count) = if b.count[bc] > 0 {
+                (b.child[bc], b.count[bc])
+            } else {
+                (go(nodes, b.child[bc] as usize, out), 0)
+            };
+            out[me].child[i] = child;
+            out[me].count[i] = count;
+        }
+        me as u32
+    }
+    go(nodes, 0, &mut out);
+    out
 }
 
 /// An oriented box in f64 (build side).
@@ -242,11 +348,6 @@ fn widen(a: [f32; 3]) -> [f64; 3] {
     [a[0] as f64, a[1] as f64, a[2] as f64]
 }
 
-#[inline(always)]
-fn pair(a: [f32; 2]) -> [f64; 2] {
-    [a[0] as f64, a[1] as f64]
-}
-
 impl Node {
     /// Axis `a` (`[[f32; 2]; 3]`) of child `i` as a vector.
     fn col(a: &[[f32; 2]; 3], i: usize) -> [f64; 3] {
@@ -263,44 +364,6 @@ impl Node {
         let m = Self::col(&self.c, i);
         let r = [0, 1, 2].map(|k| u[k].abs() * e[0] + v[k].abs() * e[1] + w[k].abs() * e[2]);
         (sub(m, r), add(m, r))
-    }
-    /// Squared distances from `p` to the centres of both children's boxes
-    /// (orders children whose bounds tie, typically both containing `p`).
-    #[inline(always)]
-    fn centre_dist2(&self, p: [f64; 3]) -> [f64; 2] {
-        let mut r = [0.0; 2];
-        for k in 0..3 {
-            let c = pair(self.c[k]);
-            for i in 0..2 {
-                let d = p[k] - c[i];
-                r[i] += d * d;
-            }
-        }
-        r
-    }
-    /// Squared lower bounds of the distance from `p` to both children
-    /// (about 1e60 for an empty child).
-    #[inline(always)]
-    fn bound2(&self, p: [f64; 3]) -> [f64; 2] {
-        let mut d = [[0.0f64; 2]; 3];
-        for k in 0..3 {
-            let c = pair(self.c[k]);
-            for i in 0..2 {
-                d[k][i] = p[k] - c[i];
-            }
-        }
-        let mut r = [0.0f64; 2];
-        for (a, e) in [(&self.u, 0), (&self.v, 1), (&self.w, 2)] {
-            let (x, y, z) = (pair(a[0]), pair(a[1]), pair(a[2]));
-            let ext = pair(self.e[e]);
-            for i in 0..2 {
-                let t = d[0][i] * x[i] + d[1][i] * y[i] + d[2][i] * z[i];
-                let o = fmax(t.abs() - ext[i], 0.0);
-                r[i] += o * o;
-            }
-        }
-        // The f32 axes are orthonormal to ~1e-7: deflate accordingly.
-        [r[0] * (1.0 - 1e-5), r[1] * (1.0 - 1e-5)]
     }
     /// Store child `i`.
     fn set(&mut self, i: usize, b: Obb, child: u32, count: u32) {
@@ -433,6 +496,8 @@ pub enum SignMethod {
 /// winding-number and vertical ray queries.
 pub struct MeshSdf {
     nodes: Vec<Node>,
+    /// The hierarchy collapsed to four-wide nodes (closest-point queries).
+    nodes4: Vec<Node4>,
     /// Per BVH slot: corner a, b - a, c - a and the unit face normal (zero
     /// for a degenerate triangle; its plane distance is a cheap lower bound
     /// of the distance to the triangle).
@@ -789,8 +854,10 @@ impl MeshSdf {
                 [v[0], v[1], v[2], e[0], e[1], e[2]]
             })
             .collect();
+        let nodes4 = collapse(&nodes);
         let mut sdf = MeshSdf {
             nodes,
+            nodes4,
             slot_tri,
             slot_index: idx,
             triangles: mesh.triangles.clone(),
@@ -921,30 +988,36 @@ impl MeshSdf {
             best_q = q;
             best_f = f;
         }
-        let mut stack = [(0u32, 0.0f64); STACK];
+        let p32 = p.map(|x| x as f32);
+        let pn = p32[0].abs() + p32[1].abs() + p32[2].abs();
+        let mut stack = [(0u32, 0.0f64); STACK4];
         let mut sp = 0usize;
         let mut cur = 0u32;
         loop {
-            let n = &self.nodes[cur as usize];
+            let n = &self.nodes4[cur as usize];
             if COUNT {
                 cost[0] += 1;
             }
-            let [d0, d1] = n.bound2(p);
-            let first = if d0 != d1 {
-                d0 < d1
-            } else {
-                let [c0, c1] = n.centre_dist2(p);
-                c0 <= c1
-            };
-            let order = if first {
-                [(0, d0), (1, d1)]
-            } else {
-                [(1, d1), (0, d0)]
-            };
-            let mut next = u32::MAX;
-            for (c, d) in order {
+            let b = n.bound2(p32, pn);
+            // Lanes by increasing bound (insertion sort of four).
+            let mut ord = [
+                (0usize, b[0] as f64),
+                (1, b[1] as f64),
+                (2, b[2] as f64),
+                (3, b[3] as f64),
+            ];
+            for a in 1..4 {
+                let mut k = a;
+                while k > 0 && ord[k].1 < ord[k - 1].1 {
+                    ord.swap(k, k - 1);
+                    k -= 1;
+                }
+            }
+            let mut inner = [(0u32, 0.0f64); 4];
+            let mut ni = 0usize;
+            for (c, d) in ord {
                 if d >= best {
-                    continue;
+                    break;
                 }
                 let cnt = n.count[c] as usize;
                 if cnt > 0 {
@@ -968,12 +1041,24 @@ impl MeshSdf {
                             best_f = f;
                         }
                     }
-                } else if next == u32::MAX {
-                    next = n.child[c];
                 } else {
-                    stack[sp] = (n.child[c], d);
+                    inner[ni] = (n.child[c], d);
+                    ni += 1;
+                }
+            }
+            // Push the farther inner children (farthest first), descend
+            // into the nearest.
+            let mut next = u32::MAX;
+            let mut next_d = 0.0;
+            for k in (0..ni).rev() {
+                if inner[k].1 >= best {
+                    continue;
+                }
+                if next != u32::MAX {
+                    stack[sp] = (next, next_d);
                     sp += 1;
                 }
+                (next, next_d) = inner[k];
             }
             if next != u32::MAX {
                 cur = next;
