@@ -287,7 +287,7 @@ fn bench_step(n_depth: f64, steps: u64) -> Result<serde_json::Value> {
     let pairs = (sim.pair_interactions() - p0) as f64;
     let n = sim.n_particles() as f64;
     let ps = n * steps as f64 / t;
-    let bare = bare_kernel_sum_rate(&case, 5)?;
+    let bare = slosh_solver::bench::bare_kernel_pair_rate(&case, 5)?;
     eprintln!(
         "step: {} particles, {} elements, {} steps in {:.3} s: {:.3e} particle-steps/s, {:.3e} pair interactions/s; bare Wendland sum {:.3e} pairs/s",
         n,
@@ -303,56 +303,4 @@ fn bench_step(n_depth: f64, steps: u64) -> Result<serde_json::Value> {
         "particle_steps_per_s": ps, "pair_interactions_per_s": pairs / t,
         "bare_kernel_pairs_per_s": bare,
     }))
-}
-
-/// Pair rate of a bare Wendland neighbour sum (W and grad W, nothing else)
-/// over the case's cell-sorted particles: the practical ceiling of a pass.
-fn bare_kernel_sum_rate(case: &slosh_case::Case, reps: usize) -> Result<f64> {
-    use rayon::prelude::*;
-    use slosh_solver::kernel::Kernel;
-    use slosh_solver::neighbours::{permute, CellSort, Grid};
-    let h = case.meta.h;
-    let grid = Grid::new(case.meta.tank_min, case.meta.tank_max, h)?;
-    let k = Kernel::new(h);
-    let n = case.fluid.position.len();
-    let mut pos = case.fluid.position.clone();
-    let mut cs = CellSort::new(&grid, n);
-    cs.sort(&grid, &pos);
-    let mut scratch = Vec::new();
-    permute(&mut pos, &mut scratch, &cs.perm);
-    let mut out = vec![[0f32; 4]; n];
-    let sum = |out: &mut Vec<[f32; 4]>| -> u64 {
-        out.par_iter_mut()
-            .enumerate()
-            .map(|(i, o)| {
-                let xi = pos[i];
-                let mut acc = [0f32; 4];
-                let mut pairs = 0u64;
-                grid.for_ranges(cs.cell[i], &cs.start, |s, e| {
-                    for x in &pos[s..e] {
-                        let r = [x[0] - xi[0], x[1] - xi[1], x[2] - xi[2]];
-                        let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-                        if r2 >= k.support2 {
-                            continue;
-                        }
-                        let (w, f) = k.w_f(r2.sqrt());
-                        acc[0] += w;
-                        acc[1] += f * r[0];
-                        acc[2] += f * r[1];
-                        acc[3] += f * r[2];
-                        pairs += 1;
-                    }
-                });
-                *o = acc;
-                pairs
-            })
-            .sum()
-    };
-    sum(&mut out);
-    let t0 = Instant::now();
-    let mut pairs = 0u64;
-    for _ in 0..reps {
-        pairs += sum(&mut out);
-    }
-    Ok(pairs as f64 / secs(t0))
 }

@@ -18,3 +18,4 @@ pub mod sim;
 pub mod walls;
 pub use plan::Plan;
 pub use sim::Simulation;
+pub mod bench;
