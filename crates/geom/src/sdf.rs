@@ -225,6 +225,8 @@ struct Node4 {
     v: [[f32; 4]; 3],
     w: [[f32; 4]; 3],
     e: [[f32; 4]; 3],
+    /// `|c|_1` of each child's centre (for the rounding margin).
+    cn: [f32; 4],
     child: [u32; 4],
     count: [u32; 4],
 }
@@ -233,17 +235,17 @@ impl Node4 {
     /// Lower bounds of the squared distance from `p` (in f32, `p32`) to the
     /// four children (infinite for an empty child). The f32 arithmetic
     /// errs by a few 1e-7 of `|p| + |p - c|`; each bound is lowered by 1e-6
-    /// of that, so it stays a lower bound.
+    /// of `2 |p| + |c|`, at least that, so it stays a lower bound.
     #[inline(always)]
     fn bound2(&self, p32: [f32; 3], pn: f32) -> [f32; 4] {
         let mut d = [[0.0f32; 4]; 3];
-        let mut m = [pn; 4];
         for k in 0..3 {
             for i in 0..4 {
                 d[k][i] = p32[k] - self.c[k][i];
-                m[i] += d[k][i].abs();
             }
         }
+        // `|p - c|_1 <= |p|_1 + |c|_1`.
+        let m = [0, 1, 2, 3].map(|i| 2.0 * pn + self.cn[i]);
         let mut r = [0.0f32; 4];
         for (a, e) in [(&self.u, 0), (&self.v, 1), (&self.w, 2)] {
             for i in 0..4 {
@@ -268,6 +270,7 @@ fn collapse(nodes: &[Node]) -> Vec<Node4> {
             v: [[0.0; 4], [1.0; 4], [0.0; 4]],
             w: [[0.0; 4], [0.0; 4], [1.0; 4]],
             e: [[0.0; 4]; 3],
+            cn: [0.0; 4],
             child: [u32::MAX; 4],
             count: [0; 4],
         });
@@ -299,6 +302,8 @@ fn collapse(nodes: &[Node]) -> Vec<Node4> {
                 out[me].w[k][i] = w[k] as f32;
                 out[me].e[k][i] = b.e[k][bc];
             }
+            let c = Node::col(&b.c, bc);
+            out[me].cn[i] = f32_up(c[0].abs() + c[1].abs() + c[2].abs());
             let (child, count) = if b.count[bc] > 0 {
                 (b.child[bc], b.count[bc])
             } else {

@@ -487,6 +487,12 @@ fn batch_matches_brute_force_on_sphere_and_torus() {
     for (name, m) in [
         ("icosphere", icosphere(3, 0.5, [0.1, -0.2, 0.3])),
         ("torus", torus(40, 16)),
+        // Far from the origin: the f32 bounds of the hierarchy round at
+        // ~1e-4 m there and must stay lower bounds.
+        (
+            "shifted icosphere",
+            icosphere(2, 0.5, [1000.0, -500.0, 250.0]),
+        ),
     ] {
         let sdf = MeshSdf::new(&m).unwrap();
         assert_eq!(sdf.sign_method(), SignMethod::PseudoNormal, "{name}");
