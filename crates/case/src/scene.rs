@@ -256,9 +256,11 @@ pub struct Resolution {
     /// Initial particle spacing (m).
     #[serde(default)]
     pub dr: Option<f64>,
-    /// Number of particles across the liquid depth at the tank's centre
-    /// (`dr = depth / n`, depth measured vertically from the lowest wall
-    /// point below the tank centre to the fill level).
+    /// Number of particles `n` on the vertical lattice line through the
+    /// tank's centre (depth measured vertically from the lowest wall point
+    /// below the centre to the fill level): `dr = depth / n` over a flat
+    /// bottom, `depth / (n + 1/2)` where only that keeps `n` on the centre
+    /// line (curved bottoms); see docs/scene.md.
     #[serde(default)]
     pub particles_across_depth: Option<f64>,
     /// Smoothing length over spacing, `h / dr`.

@@ -68,13 +68,29 @@ pub struct Cut {
 }
 
 impl Cut {
+    /// Level test with a slack of `1e-9 dr`: a lattice layer that lands on
+    /// the level (as when `dr` divides the depth into half-integer layers)
+    /// is on the free surface and is dropped whatever the rounding.
     #[inline]
     fn accepts_position(&self, p: [f64; 3]) -> bool {
-        p[2] < self.level
+        p[2] < self.level - 2e-9 * self.margin
             && self
                 .region
                 .is_none_or(|r| (0..3).all(|k| p[k] > r.min[k] && p[k] < r.max[k]))
     }
+}
+
+/// Number of kept points on the vertical lattice line nearest `(x, y)`.
+pub fn column_count(sdf: &dyn Sdf, lat: &Lattice, cut: &Cut, x: f64, y: f64) -> usize {
+    let near = |c: f64, k: usize| {
+        let i = ((c - lat.first[k]) / lat.dr).round().max(0.0) as usize;
+        i.min(lat.n[k].saturating_sub(1))
+    };
+    let (i, j) = (near(x, 0), near(y, 1));
+    (0..lat.n[2])
+        .map(|k| lat.point([i, j, k]))
+        .filter(|&p| cut.accepts_position(p) && sdf.signed_distance(p) < -cut.margin)
+        .count()
 }
 
 /// How the lattice is searched.

@@ -7,8 +7,9 @@
 //! 2. the fill level: `fill.level`, or solved from `fill.fraction` on the
 //!    exact liquid volume (bisection to the last bit of the level), or the
 //!    top of the liquid region;
-//! 3. the spacing `dr`: `resolution.dr`, or the liquid depth below the tank
-//!    centre over `resolution.particles_across_depth`;
+//! 3. the spacing `dr`: `resolution.dr`, or the spacing that puts
+//!    `resolution.particles_across_depth` particles on the vertical lattice
+//!    line through the tank centre ([`spacing_for_column`]);
 //! 4. a memory estimate (about 200 B per particle and 100 B per boundary
 //!    element) against `resolution.memory_budget_mib`, before any heavy work;
 //! 5. a Cartesian lattice over the tank's bounding box, first point at
@@ -51,6 +52,46 @@ use std::time::Instant;
 /// layer along every wall aligned with the bounding box, where the lattice
 /// starts) are kept whatever the rounding of the SDF.
 pub const WALL_MARGIN: f64 = 0.5 * (1.0 - 1e-9);
+
+/// `dr` for `resolution.particles_across_depth = n`: the spacing at which
+/// the vertical lattice line nearest the tank centre holds `n` particles.
+///
+/// `depth / n` does so over a flat bottom (layers at `(k + 1/2) dr`, the top
+/// one `dr/2` below the surface). Over a curved bottom (a horizontal
+/// cylinder) the lattice lines next to the centre plane lose their lowest
+/// point to the `dr/2` wall clearance, and only a line on the centre plane
+/// keeps it; the lattice, anchored at the bounding box, has one there when
+/// the depth holds a half-integer number of spacings, `dr = depth / (n +
+/// 1/2)` (for a half-full cylinder, `D / dr = 2 n + 1`). The first of the
+/// two that gives `n` is used; if neither does, `depth / n` is kept.
+pub fn spacing_for_column(
+    n: f64,
+    depth: f64,
+    tank: &TankGeometry,
+    obstacles: &[Aabb],
+    level: f64,
+    region: Option<Aabb>,
+) -> f64 {
+    let sdf = FluidSdf {
+        tank: tank.sdf(),
+        obstacles,
+    };
+    let cx = 0.5 * (tank.bbox.min[0] + tank.bbox.max[0]);
+    let cy = 0.5 * (tank.bbox.min[1] + tank.bbox.max[1]);
+    let want = n.round() as usize;
+    for dr in [depth / n, depth / (n + 0.5)] {
+        let lat = Lattice::over(&tank.bbox, dr);
+        let cut = Cut {
+            margin: WALL_MARGIN * dr,
+            level,
+            region,
+        };
+        if lattice::column_count(&sdf, &lat, &cut, cx, cy) == want {
+            return dr;
+        }
+    }
+    depth / n
+}
 
 /// Bytes per particle assumed by the memory estimate (solver arrays,
 /// neighbour structures and scratch).
@@ -441,7 +482,7 @@ pub fn seed(scene: &Scene, scene_dir: &Path) -> Result<(Case, SeedReport)> {
                     ),
                 ));
             }
-            depth / n
+            spacing_for_column(n, depth, &tank, &obstacles, level, region)
         }
         (None, None) => {
             return Err(SeedError::invalid(

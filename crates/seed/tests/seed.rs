@@ -64,20 +64,38 @@ fn seed_tank_half_full_count_mass_and_state() {
     let s = scene(cylinder(Heads::Flat), level(0.0), 15.0);
     let (case, report) = slosh_seed::seed(&s, Path::new(".")).unwrap();
     let m = &case.meta;
-    let dr = R / 15.0;
-    assert!((m.dr - dr).abs() < 1e-15);
+    // 15 particles across the depth on the centre plane: the lattice
+    // (anchored at the bounding box) has a line on the plane y = 0 when
+    // D / dr is odd, dr = R / 15.5; at R / 15 the lines next to the plane
+    // lose their bottom point to the dr/2 clearance of the curved shell.
+    let dr = R / 15.5;
+    assert!((m.dr - dr).abs() < 1e-15, "{}", m.dr);
+    let column = case
+        .fluid
+        .position
+        .iter()
+        .filter(|p| (p[1] as f64).abs() < 0.25 * dr && (p[0] as f64).abs() < 0.5 * dr)
+        .count();
+    assert_eq!(column, 15, "particles on the vertical line at the centre");
     let n = m.n_fluid;
+    // The check: within 10 % of the published 28,074.
+    assert!((n as f64 / 28_074.0 - 1.0).abs() < 0.10, "{n}");
     println!(
         "seed tank, half full, 15 across: {n} particles, {} elements",
         m.n_boundary
     );
     println!("{}", slosh_seed::format_report(&report));
-    // Keeping points dr/2 inside the wall erodes the curved shell by dr/2
-    // (the flat heads are not eroded: the lattice layers start dr/2 from
-    // them): N ~ pi (R - dr/2)^2 / 2 * L / dr^3. The lattice count of a
-    // disc of radius 14.5 dr fluctuates by ~2 % about its area (Gauss
-    // circle problem), hence 4 %.
-    let estimate = PI * (R - 0.5 * dr).powi(2) / 2.0 * L / dr.powi(3);
+    // Keeping points dr/2 inside the wall erodes the curved shell by dr/2;
+    // at dr = R / 15.5 the top layer lies a full dr below the surface (the
+    // next one is on it), so a particle's cell reaches z = -dr/2. The cross
+    // section is then the segment of the circle of radius rho = R - dr/2
+    // below z = -dr/2, times the number of lattice planes along x (the
+    // first dr/2 from one cap, floor(L/dr) in all). The lattice count of a
+    // disc of radius ~15 dr fluctuates by ~2 % about its area (Gauss circle
+    // problem), hence 4 %.
+    let (rho, d) = (R - 0.5 * dr, 0.5 * dr);
+    let segment = rho * rho * (d / rho).acos() - d * (rho * rho - d * d).sqrt();
+    let estimate = segment / (dr * dr) * (L / dr).floor();
     println!(
         "estimate {estimate:.0}; published 28,074 ({:+.1} %)",
         100.0 * (n as f64 / 28_074.0 - 1.0)
@@ -320,7 +338,14 @@ fn mesh_tank_in_millimetres_with_transform() {
     let m = &case.meta;
     // Depth at the centre: from the bottom (0.2) to the level (0.3 +- mesh).
     assert!((m.fill_level - 0.3).abs() < 2e-3, "{}", m.fill_level);
-    assert!((m.dr - (m.fill_level - 0.2) / 10.0).abs() < 2e-4);
+    // dr = depth / 10, or depth / 10.5 where that puts 10 particles on the
+    // vertical line at the centre (curved bottom).
+    let depth = m.fill_level - 0.2;
+    assert!(
+        (m.dr - depth / 10.0).abs() < 2e-4 || (m.dr - depth / 10.5).abs() < 2e-4,
+        "{} for a depth {depth}",
+        m.dr
+    );
     assert!((m.liquid_volume - 0.5 * v).abs() < 1e-6 * v);
     let total: f64 = case.fluid.mass.iter().map(|&x| x as f64).sum();
     assert!((total - 1000.0 * m.liquid_volume).abs() < 1e-3 * total);
