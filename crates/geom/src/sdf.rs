@@ -1098,7 +1098,7 @@ impl MeshSdf {
     /// Pseudo-normal of the feature `f` of the triangle in `slot`.
     fn pseudo_normal(&self, slot: usize, f: u8) -> [f64; 3] {
         match f {
-            FACE => self.slot_normal[slot],
+            FACE => self.slot_tri[slot][3],
             VERT_A | VERT_B | VERT_C => {
                 self.vertex_normal[self.slot_feat[slot][(f - VERT_A) as usize] as usize]
             }
