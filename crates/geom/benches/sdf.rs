@@ -5,31 +5,9 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use slosh_geom::{Mesh, MeshSdf, Sdf};
 use std::hint::black_box;
 
-/// Closed torus (major radius 1, minor 0.3) on an `nu x nv` grid with
-/// shared vertices, outward.
-fn torus(nu: usize, nv: usize) -> Mesh {
-    let mut m = Mesh {
-        group_names: vec!["torus".into()],
-        ..Default::default()
-    };
-    for i in 0..nu {
-        for j in 0..nv {
-            let u = 2.0 * std::f64::consts::PI * i as f64 / nu as f64;
-            let v = 2.0 * std::f64::consts::PI * j as f64 / nv as f64;
-            let r = 1.0 + 0.3 * v.cos();
-            m.vertices.push([r * u.cos(), r * u.sin(), 0.3 * v.sin()]);
-        }
-    }
-    let id = |i: usize, j: usize| ((i % nu) * nv + j % nv) as u32;
-    for i in 0..nu {
-        for j in 0..nv {
-            m.triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            m.triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    m.group = vec![0; m.triangles.len()];
-    m
-}
+#[path = "../tests/common/mod.rs"]
+mod common;
+use common::torus;
 
 /// Closed UV sphere of radius 1 with `nu` longitudes and `nv` latitudes.
 fn uv_sphere(nu: usize, nv: usize) -> Mesh {

@@ -5,7 +5,7 @@ use slosh_geom::sdf::SignMethod;
 use slosh_geom::{Mesh, MeshSdf, Sdf};
 
 mod common;
-use common::{cube, icosphere, soup};
+use common::{cube, icosphere, soup, torus};
 
 /// Deterministic uniform numbers in [0, 1) (splitmix64).
 struct Rng(u64);
@@ -313,31 +313,6 @@ fn unwelded_soup_falls_back_to_winding_number() {
         let (d, e) = (sdf.signed_distance(p), box_sdf(p));
         assert!((d - e).abs() < 1e-9, "{p:?}: {d} vs {e}");
     }
-}
-
-/// Closed outward torus (major radius 1, minor 0.3) on an `nu x nv` grid.
-fn torus(nu: usize, nv: usize) -> Mesh {
-    let mut m = Mesh {
-        group_names: vec!["torus".into()],
-        ..Default::default()
-    };
-    for i in 0..nu {
-        for j in 0..nv {
-            let u = 2.0 * std::f64::consts::PI * i as f64 / nu as f64;
-            let v = 2.0 * std::f64::consts::PI * j as f64 / nv as f64;
-            let r = 1.0 + 0.3 * v.cos();
-            m.vertices.push([r * u.cos(), r * u.sin(), 0.3 * v.sin()]);
-        }
-    }
-    let id = |i: usize, j: usize| ((i % nu) * nv + j % nv) as u32;
-    for i in 0..nu {
-        for j in 0..nv {
-            m.triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            m.triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    m.group = vec![0; m.triangles.len()];
-    m
 }
 
 /// Distance from `p` to triangle `t` by a route independent of the

@@ -1,5 +1,5 @@
 //! Meshes shared by the geometry tests: a unit cube, its triangle soup
-//! and an icosphere.
+//! an icosphere and a torus.
 #![allow(dead_code)]
 
 use slosh_geom::Mesh;
@@ -123,4 +123,29 @@ pub fn icosphere(level: u32, r: f64, c: [f64; 3]) -> Mesh {
         group: vec![0; n],
         group_names: vec!["sphere".into()],
     }
+}
+
+/// Closed outward torus (major radius 1, minor 0.3) on an `nu x nv` grid.
+pub fn torus(nu: usize, nv: usize) -> Mesh {
+    let mut m = Mesh {
+        group_names: vec!["torus".into()],
+        ..Default::default()
+    };
+    for i in 0..nu {
+        for j in 0..nv {
+            let u = 2.0 * std::f64::consts::PI * i as f64 / nu as f64;
+            let v = 2.0 * std::f64::consts::PI * j as f64 / nv as f64;
+            let r = 1.0 + 0.3 * v.cos();
+            m.vertices.push([r * u.cos(), r * u.sin(), 0.3 * v.sin()]);
+        }
+    }
+    let id = |i: usize, j: usize| ((i % nu) * nv + j % nv) as u32;
+    for i in 0..nu {
+        for j in 0..nv {
+            m.triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            m.triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    m.group = vec![0; m.triangles.len()];
+    m
 }
