@@ -119,26 +119,6 @@ fn sphere_mesh(n: usize, r: f64) -> Mesh {
     }
 }
 
-/// Binary STL bytes of a mesh (triangle soup, as STL stores it).
-fn binary_stl(mesh: &Mesh) -> Vec<u8> {
-    let mut b = Vec::with_capacity(84 + 50 * mesh.len());
-    b.extend_from_slice(&[b' '; 80]);
-    b.extend_from_slice(&(mesh.len() as u32).to_le_bytes());
-    for t in 0..mesh.len() {
-        let n = mesh.area_vector2(t);
-        for x in n {
-            b.extend_from_slice(&(x as f32).to_le_bytes());
-        }
-        for c in mesh.corners(t) {
-            for x in c {
-                b.extend_from_slice(&(x as f32).to_le_bytes());
-            }
-        }
-        b.extend_from_slice(&[0, 0]);
-    }
-    b
-}
-
 fn secs(t: Instant) -> f64 {
     t.elapsed().as_secs_f64()
 }
@@ -147,7 +127,7 @@ fn bench_mesh(n: usize) -> Result<serde_json::Value> {
     let dir = tempfile::tempdir()?;
     let path = dir.path().join("sphere.stl");
     let mesh = sphere_mesh(n, 0.5);
-    std::fs::write(&path, binary_stl(&mesh))?;
+    slosh_geom::io::write_stl(&path, &mesh)?;
     let t0 = Instant::now();
     let mut m = slosh_geom::io::read_stl(&path)?;
     let t_read = secs(t0);
@@ -226,7 +206,7 @@ fn bench_seed() -> Result<serde_json::Value> {
     let dir = tempfile::tempdir()?;
     let path = dir.path().join("tank.stl");
     let mesh = sphere_mesh(100_000, 0.5);
-    std::fs::write(&path, binary_stl(&mesh))?;
+    slosh_geom::io::write_stl(&path, &mesh)?;
     let mut out = serde_json::Map::new();
     for (label, target) in [("1M", 1.0e6), ("10M", 1.0e7)] {
         let mut scene = slosh_case::Scene::default_scene();

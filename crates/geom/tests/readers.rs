@@ -430,3 +430,34 @@ fn missing_file_is_an_io_error_naming_it() {
     .to_string();
     assert!(e.contains("n.msh") && e.contains("$Nodes"), "{e}");
 }
+
+#[test]
+fn binary_stl_writer_round_trips_through_the_reader() {
+    // A tetrahedron with non-dyadic coordinates: written as f32 and read
+    // back, corners agree to f32 rounding and normals are consistent.
+    let m = slosh_geom::Mesh {
+        vertices: vec![
+            [0.1, 0.2, 0.3],
+            [1.3, 0.2, 0.3],
+            [0.1, 1.7, 0.3],
+            [0.1, 0.2, 2.9],
+        ],
+        triangles: vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
+        group: vec![0; 4],
+        group_names: vec!["tet".into()],
+    };
+    let bytes = slosh_geom::io::stl_binary_bytes(&m);
+    assert_eq!(bytes.len(), 84 + 50 * 4);
+    let back = slosh_geom::io::parse_stl(&bytes, std::path::Path::new("tet.stl")).unwrap();
+    assert_eq!(back.len(), 4);
+    for t in 0..4 {
+        for (a, b) in m.corners(t).iter().zip(back.corners(t).iter()) {
+            for k in 0..3 {
+                assert!((a[k] - b[k]).abs() <= 1e-7 * a[k].abs(), "{a:?} vs {b:?}");
+            }
+        }
+    }
+    // Volume of the tetrahedron 1.2 x 1.5 x 2.6 / 6, outward.
+    let v = back.volume();
+    assert!((v - 1.2 * 1.5 * 2.6 / 6.0).abs() < 1e-6, "{v}");
+}

@@ -10,22 +10,6 @@ use slosh_geom::{Mesh, MeshSdf, Shape};
 use slosh_seed::{lattice, Cut, Lattice, Search, WALL_MARGIN};
 use std::path::Path;
 use std::time::Duration;
-
-fn write_stl(path: &Path, mesh: &Mesh) {
-    let mut b = vec![0u8; 80];
-    b.extend_from_slice(&(mesh.len() as u32).to_le_bytes());
-    for t in 0..mesh.len() {
-        b.extend_from_slice(&[0u8; 12]);
-        for c in mesh.corners(t) {
-            for x in c {
-                b.extend_from_slice(&(x as f32).to_le_bytes());
-            }
-        }
-        b.extend_from_slice(&[0u8; 2]);
-    }
-    std::fs::write(path, b).unwrap();
-}
-
 /// A sphere of radius 0.5 m with about 100k triangles.
 fn sphere_100k() -> Mesh {
     let s = Shape::Sphere { radius: 0.5 };
@@ -90,7 +74,7 @@ fn bench(c: &mut Criterion) {
     let dir = tempfile::tempdir().unwrap();
     let mesh = sphere_100k();
     let path = dir.path().join("sphere.stl");
-    write_stl(&path, &mesh);
+    slosh_geom::io::write_stl(&path, &mesh).unwrap();
     let vol = mesh.volume() * 0.99;
     let mesh_scene = |n: f64| {
         still(

@@ -287,23 +287,6 @@ fn fill_fractions_on_torispherical_cylinder() {
         }
     }
 }
-
-/// Binary STL of a mesh.
-fn write_stl(path: &Path, mesh: &slosh_geom::Mesh) {
-    let mut b = vec![0u8; 80];
-    b.extend_from_slice(&(mesh.len() as u32).to_le_bytes());
-    for t in 0..mesh.len() {
-        b.extend_from_slice(&[0u8; 12]);
-        for c in mesh.corners(t) {
-            for x in c {
-                b.extend_from_slice(&(x as f32).to_le_bytes());
-            }
-        }
-        b.extend_from_slice(&[0u8; 2]);
-    }
-    std::fs::write(path, b).unwrap();
-}
-
 #[test]
 fn mesh_tank_in_millimetres_with_transform() {
     let dir = tempfile::tempdir().unwrap();
@@ -312,7 +295,7 @@ fn mesh_tank_in_millimetres_with_transform() {
     let mut mesh = Shape::Sphere { radius: 200.0 }.tessellate(10.0).unwrap();
     let exact_poly = mesh.volume() * 1e-9 * 0.125;
     mesh.triangles.iter_mut().take(7).for_each(|t| t.swap(1, 2)); // orient repairs these
-    write_stl(&dir.path().join("ball.stl"), &mesh);
+    slosh_geom::io::write_stl(&dir.path().join("ball.stl"), &mesh).unwrap();
     let tank = Tank::Mesh {
         path: "ball.stl".into(),
         units: slosh_case::scene::LengthUnit::Mm,

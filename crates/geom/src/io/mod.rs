@@ -313,6 +313,37 @@ fn push_polygon(poly: &[u32], group: u32, mesh: &mut Mesh, collapsed: &mut bool)
     pushed
 }
 
+/// Binary STL bytes of `mesh` (facet normals from the right-hand rule,
+/// coordinates rounded to f32 as the format stores them).
+pub fn stl_binary_bytes(mesh: &Mesh) -> Vec<u8> {
+    let mut b = Vec::with_capacity(84 + 50 * mesh.len());
+    b.extend_from_slice(&[b' '; 80]);
+    b.extend_from_slice(&(mesh.len() as u32).to_le_bytes());
+    for t in 0..mesh.len() {
+        let n = mesh.area_vector2(t);
+        let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        let inv = if len > 0.0 { 1.0 / len } else { 0.0 };
+        for x in n {
+            b.extend_from_slice(&((x * inv) as f32).to_le_bytes());
+        }
+        for c in mesh.corners(t) {
+            for x in c {
+                b.extend_from_slice(&(x as f32).to_le_bytes());
+            }
+        }
+        b.extend_from_slice(&[0, 0]);
+    }
+    b
+}
+
+/// Write `mesh` as a binary STL file (groups are not kept: STL has none).
+pub fn write_stl(path: &Path, mesh: &Mesh) -> Result<()> {
+    std::fs::write(path, stl_binary_bytes(mesh)).map_err(|source| GeomError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
