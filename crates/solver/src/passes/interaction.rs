@@ -201,11 +201,28 @@ pub fn particle(
     // A (A + mu I)^-1, A = sum_b W s n n^T, mu = tr(A) / 20), so a uniform
     // pressure exerts no normal force on wall particles while the free
     // surface and the bulk keep the symmetric form.
+    //
+    // The projector is invariant under a scaling of A, so it is formed from
+    // A / tr(A): with only an element at the edge of the support in reach,
+    // tr(A) ~ 1e-14 and the unscaled det(A + mu I) underflows f32, so 1/det
+    // was infinite and the product NaN (the non-finite trips of the seeded
+    // cylinder). Scaled, det >= (1/20)^3. Walls with tr(A) below 1e-20 of
+    // the flat-wall value (W at dr / 2 times dr^2) are ignored: 1/tr would
+    // overflow and they carry no weight.
     let tr = nn[0] + nn[1] + nn[2];
-    if tr > 0.0 && WALL_CORRECTION {
+    if WALL_CORRECTION && tr > 1e-20 * env.k.w(0.5 * env.dr) * env.dr * env.dr {
         let wg = inp.wall_gradient[i];
         let e = [col[0] + wg[0], col[1] + wg[1], col[2] + wg[2]];
-        let mu = 0.05 * tr;
+        let inv_tr = 1.0 / tr;
+        let nn = [
+            nn[0] * inv_tr,
+            nn[1] * inv_tr,
+            nn[2] * inv_tr,
+            nn[3] * inv_tr,
+            nn[4] * inv_tr,
+            nn[5] * inv_tr,
+        ];
+        let mu = 0.05;
         let reg = [nn[0] + mu, nn[1] + mu, nn[2] + mu, nn[3], nn[4], nn[5]];
         let inv = super::sym_inverse_or_identity(&reg, 0.0);
         let pe = super::sym_mul(&nn, super::sym_mul(&inv, e));

@@ -1,0 +1,85 @@
+//! The seeded default tank (horizontal cylinder R = 0.175 m, L = 0.89 m,
+//! flat heads, half full, 8 particles across the depth) held at rest. Unlike
+//! the hand-built boxes, the seed's lattice leaves gaps of 0.5 dr to ~1.5 dr
+//! to the walls (the +x head is 1.19 dr from the last layer, the shell is
+//! irregular), the normal case for real meshes: the boundary integrals must
+//! hold that still.
+
+use slosh_case::Scene;
+use slosh_solver::{FrameState, Simulation};
+use std::path::Path;
+
+#[test]
+// FAILS at present (measured 2026-12-12 on the default scene, alpha 0.01):
+// the density guard trips at t = 0.053 s (5.18 % > 5 %, a particle in the
+// upper shell near the surface, x = 0.39 m; 0.040 s before the wall
+// projector was scaled). Bisection before that fix (each alone, same
+// scene): wall correction off 0.033 s (worst particle in the lower corner
+// at the +x head, where the lattice is 1.19 dr from the plate), pressure
+// renormalisation off 0.036 s, wetness off 0.072 s, shifting off 0.050 s,
+// simple diffusion 0.058 s, no diffusion 0.025 s, penetration guard off
+// 0.040 s; wall correction off and shifting off together survive 0.3 s but
+// with load error 5 % and KE 6e-2 m g dr. With alpha = 0.05 the wall
+// correction drives a growing mode in the upper shell near the surface
+// (particles leave the wall upwards, KE 0.06 -> 35 J by t = 0.14 s); without
+// it KE stays ~0.1 J but the penetration guard fires on 12 % of
+// particle-steps and the load is 1.3-1.7 m g during the settling.
+#[ignore = "fails: seeded cylinder does not yet stay at rest (see comment)"]
+fn seeded_cylinder_stays_at_rest() {
+    let scene = Scene::default_scene();
+    let (case, _) = slosh_seed::seed(&scene, Path::new(".")).expect("default scene seeds");
+    let mut sim = Simulation::new(&case).unwrap();
+    let frame = |t: f64| FrameState::at_rest(t);
+    let g = 9.81;
+    let rho0 = case.meta.rho0;
+    let dr = case.meta.dr;
+    let mass: f64 = case.fluid.mass.iter().map(|&m| m as f64).sum();
+    // About 20 sqrt(H / g) with H = 0.175 m: the settling of the gaps and a
+    // few acoustic and gravity-wave periods.
+    let t_end = 0.3;
+    let mut fz = Vec::new();
+    let mut ke_late = 0.0f64;
+    let mut dev_max = 0.0f64;
+    while sim.time() < t_end {
+        if let Err(e) = sim.step(&frame) {
+            panic!("step {} t = {:.4}: {e:?}", sim.steps(), sim.time());
+        }
+        let dev = sim
+            .snapshot()
+            .density
+            .iter()
+            .map(|&r| ((r as f64) - rho0).abs() / rho0)
+            .fold(0.0f64, f64::max);
+        dev_max = dev_max.max(dev);
+        let t = sim.time();
+        if t > 0.5 * t_end {
+            fz.push(sim.loads().force[2]);
+            ke_late = ke_late.max(sim.energies(&frame(t)).kinetic);
+        }
+    }
+    let fz_mean = fz.iter().sum::<f64>() / fz.len() as f64;
+    let load_err = (fz_mean + mass * g).abs() / (mass * g);
+    let ke_ref = mass * g * dr;
+    let pen = sim.counters().penetration as f64 / (sim.steps() as f64 * sim.n_particles() as f64);
+    eprintln!(
+        "seeded cylinder: steps {} max density deviation {:.3} % load error {:.3} % \
+         late KE / (m g dr) {:.3e}, penetration guard per particle-step {:.4}",
+        sim.steps(),
+        100.0 * dev_max,
+        100.0 * load_err,
+        ke_late / ke_ref,
+        pen
+    );
+    // Weakly compressible at Mach 0.1: the hydrostatic excess is 1 %, so 5 %
+    // (the guard's limit) leaves room for acoustic noise only.
+    assert!(dev_max < 0.05, "density deviation {dev_max}");
+    // Over the second half the tank carries the liquid's weight within 3 %
+    // (the box test asks 1 % after a longer settling).
+    assert!(load_err < 0.03, "vertical load error {load_err}");
+    // At rest the kinetic energy stays below 1 % of m g dr (the energy of
+    // lowering the whole liquid by one particle spacing).
+    assert!(
+        ke_late < 1e-2 * ke_ref,
+        "kinetic energy {ke_late} J vs m g dr {ke_ref} J"
+    );
+}
