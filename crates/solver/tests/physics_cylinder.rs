@@ -10,20 +10,20 @@ use slosh_solver::{FrameState, Simulation};
 use std::path::Path;
 
 #[test]
-// FAILS at present (measured 2026-12-12 on the default scene, alpha 0.01):
-// the density guard trips at t = 0.053 s (5.18 % > 5 %, a particle in the
-// upper shell near the surface, x = 0.39 m; 0.040 s before the wall
-// projector was scaled). Bisection before that fix (each alone, same
-// scene): wall correction off 0.033 s (worst particle in the lower corner
-// at the +x head, where the lattice is 1.19 dr from the plate), pressure
+// FAILS at present (measured 2026-12-12 on the default scene, alpha 0.01,
+// wall correction off at the free surface): no guard trips over the 0.3 s,
+// max density deviation 4.5 % (limit 5 %), but the mean vertical load over
+// the second half is 12.6 % off the weight (limit 3 %), late KE 8.1e-2
+// m g dr (limit 1e-2) and the penetration guard fires on 7 % of
+// particle-steps: the liquid is still settling into the gaps the lattice
+// leaves at the walls (up to 1.4 dr at the shell, 1.19 dr at the +x head).
+// History: with the wall correction everywhere the density guard tripped at
+// t = 0.053 s (0.040 s before its projector was scaled; a particle in the
+// upper shell near the surface); each switch alone (before that fix):
+// wall correction off 0.033 s (lower corner at the +x head), pressure
 // renormalisation off 0.036 s, wetness off 0.072 s, shifting off 0.050 s,
 // simple diffusion 0.058 s, no diffusion 0.025 s, penetration guard off
-// 0.040 s; wall correction off and shifting off together survive 0.3 s but
-// with load error 5 % and KE 6e-2 m g dr. With alpha = 0.05 the wall
-// correction drives a growing mode in the upper shell near the surface
-// (particles leave the wall upwards, KE 0.06 -> 35 J by t = 0.14 s); without
-// it KE stays ~0.1 J but the penetration guard fires on 12 % of
-// particle-steps and the load is 1.3-1.7 m g during the settling.
+// 0.040 s.
 #[ignore = "fails: seeded cylinder does not yet stay at rest (see comment)"]
 fn seeded_cylinder_stays_at_rest() {
     let scene = Scene::default_scene();

@@ -6,13 +6,16 @@ use common::*;
 use slosh_solver::{FrameState, Simulation};
 
 #[test]
-// FAILS at present (measured 2026-12-12, alpha 0.05, 8 across the depth):
-// time-averaged layer pressure error 5.7 % of rho0 g H (limit 1 %; the
-// particles sit ~45 Pa above rho0 g depth at every depth), vertical load
-// error 1.9 % (limit 1 %), kinetic energy not decaying (5.3e-5 -> 1.0e-4 J);
-// drift 0.07 dr and no leak pass. The penetration guard fires on ~13 % of
-// particle-steps: the walls are too soft. With alpha = 0.01 the density
-// guard trips before t = 1 s.
+// FAILS at present (measured 2026-12-12, alpha 0.05, 8 across the depth,
+// wall correction off within 2h of the free surface): time-averaged layer
+// pressure error 10.8 % of rho0 g H (limit 1 %), vertical load error 5.1 %
+// (limit 1 %), kinetic energy not decaying (6.0e-5 -> 2.1e-4 J); drift
+// 0.52 dr and no leak pass; the penetration guard fires on ~9 % of
+// particle-steps: the walls are too soft. With the correction everywhere
+// (before 2026-12-12) it was 5.7 %, 1.9 %, 5.3e-5 -> 1.0e-4 J, drift
+// 0.07 dr, but the seeded cylinder tripped its density guard at t = 0.05 s
+// (see physics_cylinder.rs). With alpha = 0.01 the density guard trips
+// before t = 1 s.
 #[ignore = "fails: still tank not yet within tolerance (see comment)"]
 fn still_box_stays_hydrostatic() {
     let h_fill = 0.1;

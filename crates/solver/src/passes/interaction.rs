@@ -132,9 +132,9 @@ pub fn particle(
                 let q = w * c.inv_w_dr;
                 let q2 = q * q;
                 super::axpy(&mut sh, (1.0 + 0.2 * q2 * q2) * fv, r);
-                if has_fs && inp.free_surface[j] != 0 {
-                    near_surface = true;
-                }
+            }
+            if has_fs && inp.free_surface[j] != 0 {
+                near_surface = true;
             }
             super::axpy(&mut col, fv, r);
         }
@@ -210,7 +210,15 @@ pub fn particle(
     // the flat-wall value (W at dr / 2 times dr^2) are ignored: 1/tr would
     // overflow and they carry no weight.
     let tr = nn[0] + nn[1] + nn[2];
-    if WALL_CORRECTION && tr > 1e-20 * env.k.w(0.5 * env.dr) * env.dr * env.dr {
+    //
+    // Not on free-surface particles nor within 2h of one: there E_i holds
+    // the void part of the truncated support, and where a wall is inclined
+    // (the upper shell of a horizontal cylinder) the projector removed part
+    // of it, driving a growing mode that left the wall upwards (seeded
+    // default tank: KE 0.06 -> 35 J in 0.1 s at alpha = 0.05, density trip
+    // at t = 0.053 s at alpha = 0.01; without it the scene runs).
+    let at_surface = has_fs && (inp.free_surface[i] != 0 || near_surface);
+    if WALL_CORRECTION && !at_surface && tr > 1e-20 * env.k.w(0.5 * env.dr) * env.dr * env.dr {
         let wg = inp.wall_gradient[i];
         let e = [col[0] + wg[0], col[1] + wg[1], col[2] + wg[2]];
         let inv_tr = 1.0 / tr;
