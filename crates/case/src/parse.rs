@@ -917,7 +917,13 @@ impl Scene {
             },
             fluid: Fluid::default(),
             gravity: [0.0, 0.0, -9.81],
-            physics: Physics::default(),
+            // The upper end of method.md's artificial-viscosity range: at
+            // 8 particles across the depth the start-up transient of the
+            // seeded lattice needs it (see assets/default.toml).
+            physics: Physics {
+                alpha: 0.05,
+                ..Physics::default()
+            },
             motion: crate::scene::Motion {
                 pivot: [0.0; 3],
                 rotation: Some(Rotation {
@@ -936,7 +942,7 @@ impl Scene {
                 ..Output::default()
             },
             time: Time {
-                end: Some(3.0),
+                end: Some(1.5),
                 ..Time::default()
             },
             guards: crate::scene::Guards::default(),
@@ -1412,7 +1418,7 @@ mod tests {
     #[test]
     fn end_time_defaults() {
         let mut s = Scene::default_scene();
-        assert_eq!(s.end_time().unwrap(), 3.0);
+        assert_eq!(s.end_time().unwrap(), 1.5);
         s.time.end = None;
         // start 0.5 s + (1 ramp + 20) periods of 1/0.57 s.
         assert!((s.end_time().unwrap() - (0.5 + 21.0 / 0.57)).abs() < 1e-12);
