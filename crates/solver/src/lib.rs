@@ -2,18 +2,18 @@
 //! backend (CPU through rayon here) in the tank's frame.
 pub mod types;
 pub use types::*;
-pub mod motion;
-pub mod filter;
-pub mod output;
 pub mod checkpoint;
-pub mod progress;
-pub mod run;
+pub mod filter;
 pub mod integrate;
 pub mod kernel;
+pub mod motion;
 pub mod neighbours;
+pub mod output;
 pub mod params;
 pub mod passes;
 pub mod plan;
+pub mod progress;
+pub mod run;
 pub mod sim;
 pub mod walls;
 pub use plan::Plan;
