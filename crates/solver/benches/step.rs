@@ -8,9 +8,7 @@ mod common;
 
 use common::*;
 use criterion::{criterion_group, criterion_main, Criterion};
-use rayon::prelude::*;
-use slosh_solver::kernel::Kernel;
-use slosh_solver::neighbours::{permute, CellSort, Grid};
+use slosh_solver::bench::SortedParticles;
 use slosh_solver::{FrameState, Simulation};
 
 fn case() -> slosh_case::Case {
@@ -37,38 +35,9 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("step");
     g.sample_size(10);
     g.bench_function("full_scheme", |b| b.iter(|| sim.step(&frame).unwrap()));
-    let h = case.meta.h;
-    let grid = Grid::new(case.meta.tank_min, case.meta.tank_max, h).unwrap();
-    let k = Kernel::new(h);
-    let mut pos = case.fluid.position.clone();
-    let mut cs = CellSort::new(&grid, n);
-    cs.sort(&grid, &pos);
-    let mut scratch = Vec::new();
-    permute(&mut pos, &mut scratch, &cs.perm);
+    let sp = SortedParticles::new(&case).unwrap();
     let mut out = vec![[0f32; 4]; n];
-    g.bench_function("bare_wendland_sum", |b| {
-        b.iter(|| {
-            out.par_iter_mut().enumerate().for_each(|(i, o)| {
-                let xi = pos[i];
-                let mut acc = [0f32; 4];
-                grid.for_ranges(cs.cell[i], &cs.start, |s, e| {
-                    for x in &pos[s..e] {
-                        let r = [x[0] - xi[0], x[1] - xi[1], x[2] - xi[2]];
-                        let r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-                        if r2 >= k.support2 {
-                            continue;
-                        }
-                        let (w, f) = k.w_f(r2.sqrt());
-                        acc[0] += w;
-                        acc[1] += f * r[0];
-                        acc[2] += f * r[1];
-                        acc[3] += f * r[2];
-                    }
-                });
-                *o = acc;
-            })
-        })
-    });
+    g.bench_function("bare_wendland_sum", |b| b.iter(|| sp.bare_sum(&mut out)));
     g.finish();
 }
 
