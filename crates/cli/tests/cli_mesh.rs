@@ -1,11 +1,9 @@
 //! `slosh mesh` end to end: every shared mesh, analytic tanks, bad inputs.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn slosh() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_slosh"))
-}
+mod common;
+use common::{assert_refused, slosh};
 
 fn shared(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -27,24 +25,6 @@ fn mesh_json(args: &[&str]) -> serde_json::Value {
     );
     serde_json::from_slice(&out.stdout).unwrap()
 }
-
-/// Fails with a one-line message on stderr, no panic.
-fn assert_refused(args: &[&str], expect: &[&str]) -> String {
-    let out = slosh().args(args).output().unwrap();
-    assert!(!out.status.success(), "{args:?} should fail");
-    let err = String::from_utf8_lossy(&out.stderr).to_string();
-    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
-    assert_eq!(
-        err.trim_end().lines().count(),
-        1,
-        "{args:?}: not one line: {err}"
-    );
-    for e in expect {
-        assert!(err.contains(e), "{args:?}: `{e}` not in `{err}`");
-    }
-    err
-}
-
 #[test]
 fn every_shared_mesh_reads_and_reports_its_own_sums() {
     let mut n = 0;

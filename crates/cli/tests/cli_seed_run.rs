@@ -4,31 +4,14 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn slosh() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_slosh"))
-}
+mod common;
+use common::{assert_refused, slosh};
 
 fn asset(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../assets")
         .join(name)
 }
-
-fn refused(args: &[&str], expect: &[&str]) {
-    let out = slosh().args(args).output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr).to_string();
-    assert!(!out.status.success(), "{args:?} should fail");
-    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
-    assert_eq!(
-        err.trim_end().lines().count(),
-        1,
-        "{args:?}: not one line: {err}"
-    );
-    for e in expect {
-        assert!(err.contains(e), "{args:?}: `{e}` not in `{err}`");
-    }
-}
-
 const SMALL: &str = r#"
 name = "small"
 [tank]
@@ -57,11 +40,11 @@ fn bad_scenes_are_refused_naming_the_field() {
         &SMALL.replace("dr = 0.02", "dr = 0.02\nspacing = 3"),
     );
     // file:line:column of the offending key (line 10 of the text above).
-    refused(&["seed", &s, "-o", o], &["unknown.toml:10:1", "spacing"]);
+    assert_refused(&["seed", &s, "-o", o], &["unknown.toml:10:1", "spacing"]);
     let s = write("neg.toml", &SMALL.replace("dr = 0.02", "dr = -0.02"));
-    refused(&["seed", &s, "-o", o], &["resolution.dr"]);
+    assert_refused(&["seed", &s, "-o", o], &["resolution.dr"]);
     let s = write("high.toml", &SMALL.replace("level = -0.05", "level = 0.5"));
-    refused(&["seed", &s, "-o", o], &["fill.level"]);
+    assert_refused(&["seed", &s, "-o", o], &["fill.level"]);
     let s = write(
         "mesh.toml",
         &SMALL.replace(
@@ -69,9 +52,9 @@ fn bad_scenes_are_refused_naming_the_field() {
             "shape = \"mesh\"\npath = \"nowhere.stl\"",
         ),
     );
-    refused(&["seed", &s, "-o", o], &["nowhere.stl"]);
+    assert_refused(&["seed", &s, "-o", o], &["nowhere.stl"]);
     let s = write("huge.toml", &SMALL.replace("dr = 0.02", "dr = 0.0001"));
-    refused(&["seed", &s, "-o", o], &["memory"]);
+    assert_refused(&["seed", &s, "-o", o], &["memory"]);
     assert!(!out.exists(), "a refused scene wrote a case");
 }
 
@@ -153,7 +136,7 @@ fn short_run_writes_a_complete_run_folder() {
     assert_eq!(lines.count(), 3, "{csv}");
     assert!(run_dir.join("case.npz").exists());
     // An occupied folder is refused without --force.
-    refused(
+    assert_refused(
         &[
             "run",
             scene.to_str().unwrap(),
