@@ -335,15 +335,7 @@ impl Simulation {
     }
 
     fn env(&self) -> Env<'_> {
-        Env {
-            grid: &self.grid,
-            k: self.kernel,
-            walls: &self.walls,
-            rho0: self.params.rho0 as f32,
-            c2: (self.params.c0 * self.params.c0) as f32,
-            p0: self.params.p0 as f32,
-            dr: self.params.dr as f32,
-        }
+        env_of(&self.grid, self.kernel, &self.walls, &self.params)
     }
 
     /// Evaluate the rates at the current (sorted) state into the `*_new`
@@ -351,23 +343,8 @@ impl Simulation {
     fn evaluate(&mut self, frame: &FrameState) -> u64 {
         let p = &self.params;
         let fr = FrameAcc::new(frame, p.gravity, p.pivot);
-        let env = Env {
-            grid: &self.grid,
-            k: self.kernel,
-            walls: &self.walls,
-            rho0: p.rho0 as f32,
-            c2: (p.c0 * p.c0) as f32,
-            p0: p.p0 as f32,
-            dr: p.dr as f32,
-        };
-        let view = FluidView {
-            pos: &self.pos,
-            vel: &self.vel,
-            rho: &self.rho,
-            mass: &self.mass,
-            cell: &self.sort.cell,
-            start: &self.sort.start,
-        };
+        let env = env_of(&self.grid, self.kernel, &self.walls, p);
+        let view = view_of(&self.pos, &self.vel, &self.rho, &self.mass, &self.sort);
         let fs = p.free_surface;
         passes::wall_pressure::run(&env, &view, &fr, &mut self.p_wall, &mut self.wet);
         passes::geometry::run(
@@ -447,23 +424,8 @@ impl Simulation {
     /// Continuity pass at the current positions and velocities into `drho`.
     fn continuity(&mut self) {
         let p = &self.params;
-        let env = Env {
-            grid: &self.grid,
-            k: self.kernel,
-            walls: &self.walls,
-            rho0: p.rho0 as f32,
-            c2: (p.c0 * p.c0) as f32,
-            p0: p.p0 as f32,
-            dr: p.dr as f32,
-        };
-        let view = FluidView {
-            pos: &self.pos,
-            vel: &self.vel,
-            rho: &self.rho,
-            mass: &self.mass,
-            cell: &self.sort.cell,
-            start: &self.sort.start,
-        };
+        let env = env_of(&self.grid, self.kernel, &self.walls, p);
+        let view = view_of(&self.pos, &self.vel, &self.rho, &self.mass, &self.sort);
         let c = passes::continuity::Consts {
             delta_h_c0: if p.diffusion == Diffusion::None {
                 0.0
@@ -725,14 +687,7 @@ impl Simulation {
     }
 
     fn view(&self) -> FluidView<'_> {
-        FluidView {
-            pos: &self.pos,
-            vel: &self.vel,
-            rho: &self.rho,
-            mass: &self.mass,
-            cell: &self.sort.cell,
-            start: &self.sort.start,
-        }
+        view_of(&self.pos, &self.vel, &self.rho, &self.mass, &self.sort)
     }
 
     fn potential_world(&self, frame: &FrameState) -> f64 {
@@ -856,4 +811,36 @@ fn add_pair(a: ([f64; 3], [f64; 3]), b: ([f64; 3], [f64; 3])) -> ([f64; 3], [f64
         [a.0[0] + b.0[0], a.0[1] + b.0[1], a.0[2] + b.0[2]],
         [a.1[0] + b.1[0], a.1[1] + b.1[1], a.1[2] + b.1[2]],
     )
+}
+
+/// The passes' shared constants and geometry, from the fields they borrow
+/// (a free function, so that a caller can mutate other fields meanwhile).
+fn env_of<'a>(grid: &'a Grid, k: Kernel, walls: &'a Walls, p: &Params) -> Env<'a> {
+    Env {
+        grid,
+        k,
+        walls,
+        rho0: p.rho0 as f32,
+        c2: (p.c0 * p.c0) as f32,
+        p0: p.p0 as f32,
+        dr: p.dr as f32,
+    }
+}
+
+/// Read-only view of the cell-sorted fluid arrays.
+fn view_of<'a>(
+    pos: &'a [V3],
+    vel: &'a [V3],
+    rho: &'a [f32],
+    mass: &'a [f32],
+    sort: &'a CellSort,
+) -> FluidView<'a> {
+    FluidView {
+        pos,
+        vel,
+        rho,
+        mass,
+        cell: &sort.cell,
+        start: &sort.start,
+    }
 }
