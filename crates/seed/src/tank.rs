@@ -5,6 +5,7 @@ use crate::error::{Result, SeedError};
 use slosh_case::scene::{self, LengthUnit, Transform};
 use slosh_case::Scene;
 use slosh_geom::check::MeshReport;
+use slosh_geom::prepare::{load_mesh, PrepareOptions, Prepared};
 use slosh_geom::shapes::{Baffle, Tank as GeomTank};
 use slosh_geom::{
     clip, Aabb, BoundaryElements, CylinderAxis, GeomError, Heads, Mesh, MeshSdf, Sdf, Shape, Units,
@@ -194,36 +195,6 @@ pub fn resolve_input(path: &Path, scene_dir: &Path) -> PathBuf {
     path.to_path_buf()
 }
 
-/// `R = Rz Ry Rx` of rotations by `deg` (degrees) about x, then y, then z.
-pub fn rotation_xyz(deg: [f64; 3]) -> [[f64; 3]; 3] {
-    let [a, b, c] = deg.map(f64::to_radians);
-    let rx = [
-        [1.0, 0.0, 0.0],
-        [0.0, a.cos(), -a.sin()],
-        [0.0, a.sin(), a.cos()],
-    ];
-    let ry = [
-        [b.cos(), 0.0, b.sin()],
-        [0.0, 1.0, 0.0],
-        [-b.sin(), 0.0, b.cos()],
-    ];
-    let rz = [
-        [c.cos(), -c.sin(), 0.0],
-        [c.sin(), c.cos(), 0.0],
-        [0.0, 0.0, 1.0],
-    ];
-    let mul = |p: [[f64; 3]; 3], q: [[f64; 3]; 3]| {
-        let mut m = [[0.0; 3]; 3];
-        for i in 0..3 {
-            for j in 0..3 {
-                m[i][j] = (0..3).map(|k| p[i][k] * q[k][j]).sum();
-            }
-        }
-        m
-    };
-    mul(rz, mul(ry, rx))
-}
-
 fn units(u: LengthUnit) -> Units {
     match u {
         LengthUnit::M => Units::M,
@@ -249,35 +220,34 @@ fn mesh_tank(
             format!("file not found: {}", file.display()),
         ));
     }
-    let mut warnings = Vec::new();
-    let (mut mesh, notes) =
-        slosh_geom::io::read_mesh_with_notes(file).map_err(|e| geom(field, e))?;
-    warnings.extend(notes);
-    mesh.convert_units(units(unit));
-    mesh.scale(transform.scale);
-    mesh.transform(rotation_xyz(transform.rotate_deg), transform.translate);
-    let bb = mesh.bbox();
-    let size = bb.size();
-    let diag = (size[0] * size[0] + size[1] * size[1] + size[2] * size[2]).sqrt();
-    let merged = mesh.weld(weld_tolerance * diag);
-    if merged > 0 {
+    let opts = PrepareOptions {
+        units: units(unit),
+        scale: transform.scale,
+        rotate_deg: transform.rotate_deg,
+        translate: transform.translate,
+        weld_relative: weld_tolerance,
+        orient,
+    };
+    let Prepared { mesh, report, log } = load_mesh(file, &opts).map_err(|e| geom(field, e))?;
+    let mut warnings = log.reader_notes;
+    if log.vertices_merged > 0 {
         warnings.push(format!(
-            "welded {merged} vertices (tolerance {:e} m)",
-            weld_tolerance * diag
+            "welded {} vertices (tolerance {:e} m)",
+            log.vertices_merged, log.weld_tolerance
         ));
     }
-    let removed = mesh.remove_degenerate(0.0);
-    if removed > 0 {
-        warnings.push(format!("removed {removed} degenerate triangles"));
+    if log.degenerate_removed > 0 {
+        warnings.push(format!(
+            "removed {} degenerate triangles",
+            log.degenerate_removed
+        ));
     }
-    if orient {
-        let r = mesh.orient().map_err(|e| geom(field, e))?;
+    if let Some(r) = log.orient {
         if r.flipped > 0 {
             warnings.push(format!("re-oriented {} triangles outward", r.flipped));
         }
         warnings.extend(r.warnings);
     }
-    let report = mesh.check();
     if !report.closed {
         return Err(SeedError::invalid(
             field,
