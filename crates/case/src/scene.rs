@@ -361,11 +361,25 @@ pub enum WallSlip {
     NoSlip,
 }
 
+/// Form of the pressure gradient in the momentum equation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PressureGradient {
+    /// Difference form `(p_j - p_i)`, `(p_b - p_i)` in the bulk and next to
+    /// walls, where it is exact for a uniform pressure; the symmetric form on
+    /// the free surface and within `2h` of it. Needs free-surface detection.
+    #[default]
+    Hybrid,
+    /// Symmetric form `(p_i + p_j)`, `(p_i + p_b)` everywhere.
+    Symmetric,
+}
+
 /// Whether free-surface detection runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Switch {
-    /// On when something needs it (shifting, surface tension, an output).
+    /// On when something needs it (shifting, surface tension, the hybrid
+    /// pressure gradient, an output).
     #[default]
     Auto,
     /// Always on.
@@ -394,6 +408,9 @@ pub struct Physics {
     /// Free-surface detection.
     #[serde(default)]
     pub free_surface: Switch,
+    /// Form of the pressure gradient.
+    #[serde(default)]
+    pub pressure_gradient: PressureGradient,
     #[serde(default)]
     /// Wall condition.
     pub wall: WallSlip,
@@ -417,6 +434,7 @@ impl Default for Physics {
             alpha: 0.01,
             shifting: true,
             free_surface: Switch::Auto,
+            pressure_gradient: PressureGradient::Hybrid,
             wall: WallSlip::FreeSlip,
             penetration_guard: true,
         }

@@ -1,7 +1,7 @@
 //! Scheme parameters resolved from a case: every constant a pass needs.
 
 use crate::types::SolverError;
-use slosh_case::scene::{Diffusion, Switch, WallSlip};
+use slosh_case::scene::{Diffusion, PressureGradient, Switch, WallSlip};
 use slosh_case::Case;
 
 /// `K = 2 (d + 2)` of the viscous term in 3D.
@@ -39,6 +39,9 @@ pub struct Params {
     pub u_ref: f64,
     /// Free-surface detection on.
     pub free_surface: bool,
+    /// Difference form of the pressure gradient away from the free surface
+    /// (`pressure_gradient = "hybrid"` with detection on).
+    pub difference_pressure: bool,
     /// Surface normals computed (surface tension, shifting or an output).
     pub normals: bool,
     /// Surface tension coefficient (N/m).
@@ -108,8 +111,17 @@ impl Params {
         let free_surface = match ph.free_surface {
             Switch::On => true,
             Switch::Off => false,
-            Switch::Auto => ph.shifting || sigma > 0.0 || wants("free_surface") || wants("normal"),
+            Switch::Auto => {
+                ph.shifting
+                    || sigma > 0.0
+                    || ph.pressure_gradient == PressureGradient::Hybrid
+                    || wants("free_surface")
+                    || wants("normal")
+            }
         };
+        // The difference form cannot hold a free surface (it is blind to the
+        // missing pressure above it), so it needs to know where that is.
+        let difference_pressure = free_surface && ph.pressure_gradient == PressureGradient::Hybrid;
         let normals = free_surface && (ph.shifting || sigma > 0.0 || wants("normal"));
         let cfl = positive("scene.time.cfl", s.time.cfl)?;
         if let Some(dt) = s.time.fixed_dt {
@@ -141,6 +153,7 @@ impl Params {
             shifting: ph.shifting,
             u_ref: MA_SHIFT * c0,
             free_surface,
+            difference_pressure,
             normals,
             sigma,
             wall: ph.wall,

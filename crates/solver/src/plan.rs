@@ -227,6 +227,10 @@ impl Plan {
                 }
             }
         }
+        if p.difference_pressure {
+            inp.push(B::FreeSurface);
+            opts.push("difference_pressure".into());
+        }
         if p.sigma > 0.0 {
             inp.extend([B::Normal, B::Renormalisation]);
             opts.push("surface_tension".into());
@@ -234,6 +238,7 @@ impl Plan {
         if p.wall == WallSlip::NoSlip {
             opts.push("no_slip".into());
         }
+        inp.sort_by_key(|b| *b as u32);
         inp.dedup();
         push(K::Interaction, inp, out, opts);
         let mut inp = vec![

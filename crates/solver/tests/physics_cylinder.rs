@@ -10,20 +10,17 @@ use slosh_solver::{FrameState, Simulation};
 use std::path::Path;
 
 #[test]
-// FAILS at present (measured 2026-12-12 on the default scene, alpha 0.01,
-// wall correction off at the free surface): no guard trips over the 0.3 s,
-// max density deviation 4.5 % (limit 5 %), but the mean vertical load over
-// the second half is 12.6 % off the weight (limit 3 %), late KE 8.1e-2
-// m g dr (limit 1e-2) and the penetration guard fires on 7 % of
+// FAILS at present (measured 2026-12-15 on the default scene, alpha 0.01,
+// hybrid pressure gradient, shifting on): no guard trips over the 0.3 s,
+// max density deviation 4.71 % (limit 5 %), but the mean vertical load over
+// the second half is 6.2 % off the weight (limit 3 %), late KE 2.0e-2
+// m g dr (limit 1e-2) and the penetration guard acts on 13 % of
 // particle-steps: the liquid is still settling into the gaps the lattice
 // leaves at the walls (up to 1.4 dr at the shell, 1.19 dr at the +x head).
-// History: with the wall correction everywhere the density guard tripped at
-// t = 0.053 s (0.040 s before its projector was scaled; a particle in the
-// upper shell near the surface); each switch alone (before that fix):
-// wall correction off 0.033 s (lower corner at the +x head), pressure
-// renormalisation off 0.036 s, wetness off 0.072 s, shifting off 0.050 s,
-// simple diffusion 0.058 s, no diffusion 0.025 s, penetration guard off
-// 0.040 s.
+// Before (symmetric form with a wall projector of the pressure force and
+// A^-1 renormalisation): 12.6 %, 8.1e-2, 7 %. With shifting off next to
+// walls, or everywhere, the density guard trips at t = 0.08 s (a particle
+// at the bottom of the shell): shifting is what fills the gaps.
 #[ignore = "fails: seeded cylinder does not yet stay at rest (see comment)"]
 fn seeded_cylinder_stays_at_rest() {
     let scene = Scene::default_scene();

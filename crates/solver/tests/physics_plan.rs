@@ -13,7 +13,12 @@ fn sim(extra: &str) -> Result<Simulation, SolverError> {
 
 #[test]
 fn no_surface_tension_no_shifting_no_buffers() {
-    let s = sim("[physics]\nshifting = false\ndiffusion = \"simple\"").unwrap();
+    // The symmetric pressure gradient does not need free-surface detection,
+    // so nothing asks for the renormalisation or the surface passes.
+    let s = sim(
+        "[physics]\nshifting = false\ndiffusion = \"simple\"\npressure_gradient = \"symmetric\"",
+    )
+    .unwrap();
     let plan: &Plan = s.plan();
     plan.validate().unwrap();
     assert!(!plan.has_pass(PassKind::Renormalisation));
@@ -62,12 +67,19 @@ fn default_scheme_plans_every_term() {
             .unwrap_or(0);
         assert!(n >= s.n_particles(), "{b:?} allocated {n}");
     }
-    // Full diffusion without shifting or outputs: L and G, no detection.
-    let s = sim("[physics]\nshifting = false").unwrap();
+    // Full diffusion without shifting or outputs, symmetric pressure
+    // gradient: L and G, no detection.
+    let s = sim("[physics]\nshifting = false\npressure_gradient = \"symmetric\"").unwrap();
     assert!(s.plan().has_buffer(Buffer::Renormalisation));
     assert!(s.plan().has_buffer(Buffer::DensityGradient));
     assert!(!s.plan().has_buffer(Buffer::FreeSurface));
     assert!(!s.plan().has_buffer(Buffer::Normal));
+    // The hybrid pressure gradient needs the free-surface flags, but not
+    // the normals (only shifting, surface tension or an output use them).
+    let s = sim("[physics]\nshifting = false").unwrap();
+    assert!(s.plan().has_buffer(Buffer::FreeSurface));
+    assert!(!s.plan().has_buffer(Buffer::Normal));
+    assert!(!s.plan().has_buffer(Buffer::Shifting));
 }
 
 #[test]

@@ -65,9 +65,8 @@ fn run_case(l: f64, dr: f64) -> f64 {
     let g = 9.81;
     let theta = 3f64.to_radians();
     let mut spec = BoxSpec::new([l, 0.05, 0.2], dr, d);
-    // alpha = 0.05 (upper end of method.md's range) and no shifting: with
-    // the defaults this coarse tank fails the density guard before two
-    // periods (an open problem, see the still-tank test).
+    // alpha = 0.05 (upper end of method.md's range) and no shifting, as in
+    // the still-tank test (shifting near walls lifts the column).
     spec.extra_toml = std::env::var("EXTRA")
         .unwrap_or_else(|_| "[physics]\nalpha = 0.05\nshifting = false".into())
         .replace("\\n", "\n");
@@ -99,8 +98,9 @@ fn run_case(l: f64, dr: f64) -> f64 {
 }
 
 #[test]
-// Measured: 6.55 % (fitted 11.11 vs 11.89 rad/s), 22 s: fails 3 %.
-#[ignore = "fails at 6.55 % and takes 22 s"]
+// Measured 2026-12-15, hybrid pressure gradient: 0.77 % (fitted 11.796 vs
+// 11.888 rad/s), 12 s. (With the symmetric form and the former wall
+// projector: 6.55 %.)
 fn first_mode_frequency_coarse() {
     // 8 particles across the depth, a shorter tank (L = 0.2 m, 16 particles
     // long); 3 % (validation.md).

@@ -8,10 +8,11 @@ use common::*;
 use slosh_solver::Simulation;
 
 #[test]
-// FAILS at present (measured, 8 across the depth, alpha 0.05): wall-pressure
-// moment 0.1671 N m against 0.1615 analytic (3.5 %, limit 2 %); the
-// particles' own weight moment is 0.1556.
-#[ignore = "fails: 3.5 % moment error (limit 2 %)"]
+// Measured 2026-12-15 (8 across the depth, alpha 0.05, hybrid pressure
+// gradient): wall-pressure moment 0.16117 N m against 0.16148 analytic
+// (0.20 %); the particles' own weight moment 0.16023. About 18 s.
+// (Averaged over 0.2-0.4 s only, a third of a slosh period, the same run
+// read 3.5 %: the seeded staircase starts a slosh that must average out.)
 fn tilted_box_moment_matches_hydrostatics() {
     let (l, w, hgt, d, dr) = (0.3, 0.05, 0.2, 0.1, 0.0125);
     let g = 9.81;
@@ -24,16 +25,38 @@ fn tilted_box_moment_matches_hydrostatics() {
         "[motion]\npivot = [0.0, 0.0, {zb}]\n{}",
         std::env::var("EXTRA")
             .unwrap_or_else(|_| "[physics]\nalpha = 0.05\nshifting = false".into())
+            .replace("\\n", "\n")
     );
     let case = box_case(&spec);
     let mass: f64 = case.fluid.mass.iter().map(|&m| m as f64).sum();
     let mut sim = Simulation::new(&case).unwrap();
     let frame = tilted_frame(theta);
-    let (t_settle, t_end) = (0.2, 0.4);
+    // The lattice staircase of the seeded surface starts a small first-mode
+    // slosh (period T1 from linear theory); average over two whole periods
+    // after a short start-up so that its oscillation cancels.
+    let k = std::f64::consts::PI / l;
+    let t1 = 2.0 * std::f64::consts::PI / (g * k * (k * d).tanh()).sqrt();
+    let (t_settle, t_end) = (0.1, 0.1 + 2.0 * t1);
     let mut my = Vec::new();
+    let gf = tilted_gravity(theta, g);
+    let mut mw = Vec::new();
+    let mut count = 0usize;
     let r = run_until(&mut sim, &frame, t_end, |s, _| {
         if s.time() > t_settle {
             my.push(s.loads().moment[1]);
+            count += 1;
+            if count.is_multiple_of(10) {
+                let snap = s.snapshot();
+                mw.push(
+                    (0..snap.mass.len())
+                        .map(|i| {
+                            let x = snap.position[i][0] as f64;
+                            let z = snap.position[i][2] as f64 - zb;
+                            snap.mass[i] as f64 * (z * gf[0] - x * gf[2])
+                        })
+                        .sum::<f64>(),
+                );
+            }
         }
     });
     r.unwrap();
@@ -51,19 +74,17 @@ fn tilted_box_moment_matches_hydrostatics() {
     let analytic = mass * g * (z_cm * theta.sin() + x_cm * theta.cos());
     let err = (measured - analytic).abs() / analytic;
     // Independent check of the load reduction: the moment of the weight of
-    // the particles themselves, sum m (r - O) x g_frame.
-    let gf = tilted_gravity(theta, g);
-    let snap = sim.snapshot();
-    let m_particles: f64 = (0..snap.mass.len())
-        .map(|i| {
-            let x = snap.position[i][0] as f64;
-            let z = snap.position[i][2] as f64 - zb;
-            snap.mass[i] as f64 * (z * gf[0] - x * gf[2])
-        })
-        .sum();
+    // the particles themselves, sum m (r - O) x g_frame, averaged alike.
+    let m_particles = mw.iter().sum::<f64>() / mw.len() as f64;
     eprintln!("tilt: particle weight moment {m_particles:.5}");
     eprintln!("tilt: M_y measured {measured:.5} N m, analytic {analytic:.5}, error {:.2} %, counters {:?}", 100.0 * err, sim.counters());
-    // 2 % (issue 4): the lattice staircase of the seeded surface shifts the
-    // centre of mass by O(dr^2 / L) relative, well below it.
+    // 2 % (issue 4). The wall moment must also match the weight moment of
+    // the particles (static balance; the slosh averages out over whole
+    // periods): 2 % too.
     assert!(err < 0.02, "moment error {err}");
+    let balance = (measured - m_particles).abs() / m_particles;
+    assert!(
+        balance < 0.02,
+        "wall moment vs particle weight moment {balance}"
+    );
 }
