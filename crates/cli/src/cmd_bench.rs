@@ -259,11 +259,17 @@ fn bench_step(n_depth: f64, steps: u64) -> Result<serde_json::Value> {
     // Warm up (first sort, allocation, caches).
     sim.step(&frame)?;
     let p0 = sim.pair_interactions();
+    let times0 = sim.pass_times();
+    let mut pass_pairs = 0u64;
     let t0 = Instant::now();
     for _ in 0..steps {
+        // The neighbour counts of a step's evaluation are those every fluid
+        // pass of the step visits (positions move only at the drift).
         sim.step(&frame)?;
+        pass_pairs += sim.pairs_per_pass();
     }
     let t = secs(t0);
+    let times1 = sim.pass_times();
     let pairs = (sim.pair_interactions() - p0) as f64;
     let n = sim.n_particles() as f64;
     let ps = n * steps as f64 / t;
@@ -278,9 +284,38 @@ fn bench_step(n_depth: f64, steps: u64) -> Result<serde_json::Value> {
         pairs / t,
         bare
     );
+    // Each pass: its share of the step, and for the fluid passes the pair
+    // rate as a fraction of the bare Wendland sum.
+    let d0 = serde_json::to_value(times0)?;
+    let d1 = serde_json::to_value(times1)?;
+    let fluid = ["renormalisation", "gradients", "interaction", "continuity"];
+    let mut per_pass = serde_json::Map::new();
+    if let (Some(a), Some(b)) = (d0.as_object(), d1.as_object()) {
+        for (name, v1) in b {
+            let dt = v1.as_f64().unwrap_or(0.0) - a[name].as_f64().unwrap_or(0.0);
+            if dt <= 0.0 {
+                continue;
+            }
+            let mut e = serde_json::json!({ "seconds": dt, "fraction_of_step": dt / t });
+            if fluid.contains(&name.as_str()) {
+                let rate = pass_pairs as f64 / dt;
+                e["pairs_per_s"] = rate.into();
+                e["fraction_of_bare"] = (rate / bare).into();
+                eprintln!(
+                    "  {name:<16} {:5.1} % of the step, {:.3e} pairs/s = {:.2} of the bare sum",
+                    100.0 * dt / t,
+                    rate,
+                    rate / bare
+                );
+            } else {
+                eprintln!("  {name:<16} {:5.1} % of the step", 100.0 * dt / t);
+            }
+            per_pass.insert(name.clone(), e);
+        }
+    }
     Ok(serde_json::json!({
         "particles": n, "elements": sim.n_elements(), "steps": steps, "seconds": t,
         "particle_steps_per_s": ps, "pair_interactions_per_s": pairs / t,
-        "bare_kernel_pairs_per_s": bare,
+        "bare_kernel_pairs_per_s": bare, "passes": per_pass,
     }))
 }

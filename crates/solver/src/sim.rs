@@ -12,6 +12,30 @@ use crate::walls::Walls;
 use rayon::prelude::*;
 use slosh_case::scene::{Diffusion, WallSlip};
 use slosh_case::Case;
+use std::time::Instant;
+
+/// Wall time spent in each pass since the start (s).
+#[derive(Debug, Clone, Copy, Default, serde::Serialize)]
+pub struct PassTimes {
+    /// Wall pressure and wetness per element.
+    pub wall_pressure: f64,
+    /// Shepard factor and wall sums per particle.
+    pub geometry: f64,
+    /// Renormalisation matrix and `lambda`.
+    pub renormalisation: f64,
+    /// Density gradient and free-surface flags.
+    pub gradients: f64,
+    /// Momentum and shifting.
+    pub interaction: f64,
+    /// Continuity.
+    pub continuity: f64,
+    /// Kick, drift and penetration guard.
+    pub integrate: f64,
+    /// Cell sort and permutation.
+    pub sort: f64,
+    /// Guards and the backup of the state.
+    pub guards: f64,
+}
 
 /// Copy of the state before a step, restored when a guard trips.
 #[derive(Debug, Clone, Default)]
@@ -67,6 +91,7 @@ pub struct Simulation {
     pairs_total: u64,
     last_frame: Option<FrameState>,
     fluid_passes: u64,
+    times: PassTimes,
 }
 
 fn alloc<T: Clone>(on: bool, n: usize, v: T) -> Vec<T> {
@@ -180,6 +205,7 @@ impl Simulation {
             pairs_total: 0,
             last_frame: None,
             fluid_passes,
+            times: PassTimes::default(),
             params,
             plan,
             grid,
@@ -281,6 +307,16 @@ impl Simulation {
         self.walls.len()
     }
 
+    /// Wall time spent in each pass so far.
+    pub fn pass_times(&self) -> PassTimes {
+        self.times
+    }
+
+    /// Fluid-fluid pairs one fluid pass visits per step, at the last step.
+    pub fn pairs_per_pass(&self) -> u64 {
+        self.neighbours.iter().map(|&n| n as u64).sum()
+    }
+
     /// Guard counters.
     pub fn counters(&self) -> GuardCounters {
         self.counters
@@ -346,7 +382,10 @@ impl Simulation {
         let env = env_of(&self.grid, self.kernel, &self.walls, p);
         let view = view_of(&self.pos, &self.vel, &self.rho, &self.mass, &self.sort);
         let fs = p.free_surface;
+        let t0 = Instant::now();
         passes::wall_pressure::run(&env, &view, &fr, &mut self.p_wall, &mut self.wet);
+        let t1 = Instant::now();
+        self.times.wall_pressure += (t1 - t0).as_secs_f64();
         passes::geometry::run(
             &env,
             &view,
@@ -359,6 +398,9 @@ impl Simulation {
                 None
             },
         );
+        let t2 = Instant::now();
+        self.times.geometry += (t2 - t1).as_secs_f64();
+        let mut t3 = t2;
         if p.needs_renorm() {
             let wp = fs.then(|| passes::renorm::WallParts {
                 gamma: &self.gamma,
@@ -374,6 +416,8 @@ impl Simulation {
                 &mut self.lambda,
                 &mut self.cand,
             );
+            t3 = Instant::now();
+            self.times.renormalisation += (t3 - t2).as_secs_f64();
             let si = fs.then(|| passes::gradients::SurfaceIn {
                 lambda: &self.lambda,
                 cand: &self.cand,
@@ -388,6 +432,8 @@ impl Simulation {
                 &mut self.normal,
             );
         }
+        let t4 = Instant::now();
+        self.times.gradients += (t4 - t3).as_secs_f64();
         let consts = passes::interaction::Consts {
             mu_k: passes::interaction::mu_k(p.mu),
             mu_wall: if p.wall == WallSlip::NoSlip {
@@ -417,6 +463,7 @@ impl Simulation {
             neighbours: &mut self.neighbours,
         };
         let (pairs, capped) = passes::interaction::run(&env, &consts, &view, &inputs, &fr, out);
+        self.times.interaction += t4.elapsed().as_secs_f64();
         self.counters.shifting_capped += capped;
         self.last_frame = Some(*frame);
         pairs * self.fluid_passes
@@ -464,7 +511,10 @@ impl Simulation {
                 None,
             ));
         }
+        let t0 = Instant::now();
         self.save_backup();
+        let t1 = Instant::now();
+        self.times.guards += (t1 - t0).as_secs_f64();
         integrate::kick(dt, &mut self.vel, &self.acc);
         if self.params.penetration_guard {
             let fired = integrate::penetration_guard(
@@ -479,7 +529,10 @@ impl Simulation {
             );
             self.counters.penetration += fired;
         }
+        let t2 = Instant::now();
         self.continuity();
+        let t3 = Instant::now();
+        self.times.continuity += (t3 - t2).as_secs_f64();
         integrate::drift(
             dt,
             &mut self.pos,
@@ -488,9 +541,15 @@ impl Simulation {
             &self.shift,
             &self.drho,
         );
+        let t4 = Instant::now();
+        self.times.integrate += (t4 - t3 + (t2 - t1)).as_secs_f64();
         self.sort_particles();
+        let t5 = Instant::now();
+        self.times.sort += (t5 - t4).as_secs_f64();
         let t_new = self.t + dt;
-        if let Some((guard, cause, worst)) = self.check_guards() {
+        let tripped = self.check_guards();
+        self.times.guards += t5.elapsed().as_secs_f64();
+        if let Some((guard, cause, worst)) = tripped {
             let trip = GuardTrip {
                 guard: guard.into(),
                 cause,
