@@ -421,6 +421,7 @@ impl Simulation {
             let si = fs.then(|| passes::gradients::SurfaceIn {
                 lambda: &self.lambda,
                 cand: &self.cand,
+                wall_gradient: &self.wall_gradient,
             });
             passes::gradients::run(
                 &env,
@@ -691,7 +692,8 @@ impl Simulation {
                 // Blend with the wetness: dry walls carry the gas pressure p0,
                 // wetted ones the extrapolated p_b (unclamped, so the noise
                 // of p_b around p0 near the surface does not bias the loads).
-                let (pb, wet) = passes::wall_pressure::element(&env, &view, &fr, e);
+                let (pb, fill) = passes::wall_pressure::element(&env, &view, &fr, e);
+                let wet = passes::wall_pressure::load_wetness(fill);
                 let pb = p.p0 + wet as f64 * (pb as f64 - p.p0);
                 let c = w.centroid[e];
                 let s = w.area[e] as f64;
@@ -744,6 +746,36 @@ impl Simulation {
             }
         }
         l
+    }
+
+    /// Load on the tank from the fluid's momentum balance, tank frame:
+    /// `F = sum_i m_i (g_frame,i - du_i/dt)`, `M = sum_i (r_i - O) x F_i`,
+    /// from the rates of the last evaluation. It is the reaction the
+    /// scheme itself applies (the volume integral of the computed pressure
+    /// gradient, less viscous forces), so it is consistent with the motion
+    /// of the fluid by construction; [`Simulation::loads`] integrates the
+    /// extrapolated wall pressure instead, and the two should agree.
+    pub fn momentum_loads(&self) -> Loads {
+        let p = &self.params;
+        let frame = self
+            .last_frame
+            .unwrap_or_else(|| FrameState::at_rest(self.t));
+        let fr = FrameAcc::new(&frame, p.gravity, p.pivot);
+        let o = p.pivot;
+        let (force, moment) = (0..self.pos.len())
+            .into_par_iter()
+            .map(|i| {
+                let g = fr.at(self.pos[i], self.vel[i]);
+                let m = self.mass[i] as f64;
+                let f = [
+                    m * (g[0] - self.acc[i][0]) as f64,
+                    m * (g[1] - self.acc[i][1]) as f64,
+                    m * (g[2] - self.acc[i][2]) as f64,
+                ];
+                (f, moment_of(self.pos[i], o, f))
+            })
+            .reduce(|| ([0.0; 3], [0.0; 3]), add_pair);
+        Loads { force, moment }
     }
 
     fn view(&self) -> FluidView<'_> {

@@ -10,17 +10,20 @@ use slosh_solver::{FrameState, Simulation};
 use std::path::Path;
 
 #[test]
-// FAILS at present (measured 2026-12-15 on the default scene, alpha 0.01,
+// FAILS at present (measured 2026-12-15 on the default scene, alpha 0.05,
 // hybrid pressure gradient, shifting on): no guard trips over the 0.3 s,
-// max density deviation 4.71 % (limit 5 %), but the mean vertical load over
-// the second half is 6.2 % off the weight (limit 3 %), late KE 2.0e-2
-// m g dr (limit 1e-2) and the penetration guard acts on 13 % of
-// particle-steps: the liquid is still settling into the gaps the lattice
-// leaves at the walls (up to 1.4 dr at the shell, 1.19 dr at the +x head).
-// Before (symmetric form with a wall projector of the pressure force and
-// A^-1 renormalisation): 12.6 %, 8.1e-2, 7 %. With shifting off next to
-// walls, or everywhere, the density guard trips at t = 0.08 s (a particle
-// at the bottom of the shell): shifting is what fills the gaps.
+// max density deviation 2.66 % (limit 5 %), late KE 6.5e-3 m g dr (limit
+// 1e-2), but the mean vertical load from the wall pressure over the second
+// half is 6.6 % off the weight (limit 3 %); the momentum-balance load
+// (`momentum_loads`) is 2.5 % off. Over 1.4 s the wall-pressure load
+// swings by +-27 % with a period of 0.47 s and a mean 9 % high, while the
+// fluid's own vertical acceleration swings by only +-3 % of g: the wall
+// pressure extrapolated to the curved shell is biased, not the motion.
+// The penetration guard acts on 12.5 % of particle-steps.
+// History: 2026-12-12 (symmetric form, wall projector): load 12.6 %, KE
+// 8.1e-2; 2026-12-15 before the wall-facing rule of the free-surface
+// detection (which had flagged the whole bottom row of the shell, so
+// the symmetric form ran there): density 4.7 %, load 6.2 %, KE 2.0e-2.
 #[ignore = "fails: seeded cylinder does not yet stay at rest (see comment)"]
 fn seeded_cylinder_stays_at_rest() {
     let scene = Scene::default_scene();
@@ -33,8 +36,12 @@ fn seeded_cylinder_stays_at_rest() {
     let mass: f64 = case.fluid.mass.iter().map(|&m| m as f64).sum();
     // About 20 sqrt(H / g) with H = 0.175 m: the settling of the gaps and a
     // few acoustic and gravity-wave periods.
-    let t_end = 0.3;
+    let t_end: f64 = std::env::var("CYL_T")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0.3);
     let mut fz = Vec::new();
+    let mut fz_m = Vec::new();
     let mut ke_late = 0.0f64;
     let mut dev_max = 0.0f64;
     while sim.time() < t_end {
@@ -51,11 +58,18 @@ fn seeded_cylinder_stays_at_rest() {
         let t = sim.time();
         if t > 0.5 * t_end {
             fz.push(sim.loads().force[2]);
+            fz_m.push(sim.momentum_loads().force[2]);
             ke_late = ke_late.max(sim.energies(&frame(t)).kinetic);
         }
     }
     let fz_mean = fz.iter().sum::<f64>() / fz.len() as f64;
     let load_err = (fz_mean + mass * g).abs() / (mass * g);
+    let fzm_mean = fz_m.iter().sum::<f64>() / fz_m.len() as f64;
+    let load_err_m = (fzm_mean + mass * g).abs() / (mass * g);
+    eprintln!(
+        "seeded cylinder: momentum-balance vertical load error {:.3} %",
+        100.0 * load_err_m
+    );
     let ke_ref = mass * g * dr;
     let pen = sim.counters().penetration as f64 / (sim.steps() as f64 * sim.n_particles() as f64);
     eprintln!(

@@ -20,6 +20,8 @@ pub struct SurfaceIn<'a> {
     pub lambda: &'a [f32],
     /// Candidate normals.
     pub cand: &'a [V3],
+    /// `sum_b W n_b s_b` (points into the walls in reach).
+    pub wall_gradient: &'a [V3],
 }
 
 /// Outputs of one particle.
@@ -95,8 +97,20 @@ pub fn particle(
         // Interior above 0.75, free surface at or below 0.2; candidates in
         // between are interior when the umbrella region holds a neighbour
         // (or when no normal could be formed).
-        let candidate_free =
-            lam_i > LAMBDA_SURFACE && lam_i <= LAMBDA_INTERIOR && n_c != [0.0; 3] && !occupied;
+        // A candidate whose normal points into a wall (within 45 degrees of
+        // the wall sum's direction) faces the wall, not a void: a gap the
+        // lattice left between the fluid and a curved wall is not a free
+        // surface (our choice; Marrone's test knows no walls).
+        let faces_wall = fs.is_some_and(|s| {
+            let w = s.wall_gradient[i];
+            let wn = super::dot(w, n_c);
+            wn > 0.0 && wn * wn > 0.5 * super::dot(w, w)
+        });
+        let candidate_free = lam_i > LAMBDA_SURFACE
+            && lam_i <= LAMBDA_INTERIOR
+            && n_c != [0.0; 3]
+            && !occupied
+            && !faces_wall;
         out.free_surface = (lam_i <= LAMBDA_SURFACE || candidate_free) as u32;
         let g = super::sym_mul(li, lsum);
         let gn = super::dot(g, g).sqrt();

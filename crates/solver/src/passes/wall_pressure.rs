@@ -8,11 +8,39 @@
 use super::{Env, FluidView, FrameAcc};
 use rayon::prelude::*;
 
+/// Fluid Shepard sum, as a fraction of the wetted value, at which an
+/// element starts to act on the fluid...
+pub const WET_LO: f32 = 0.2;
+/// ... and at which it acts fully.
+pub const WET_HI: f32 = 0.8;
+/// The same two fractions for the loads on the tank (see [`load_wetness`]).
+pub const LOAD_WET: (f32, f32) = (0.1, 0.4);
+
+/// Wetness from the fill fraction `gamma_b / gamma_wet,b`: a ramp from
+/// `lo` to `hi`.
+#[inline]
+pub fn wetness(fill: f32, lo: f32, hi: f32) -> f32 {
+    ((fill - lo) / (hi - lo)).clamp(0.0, 1.0)
+}
+
+/// Wetness of an element for the loads on the tank. Lower than the one the
+/// fluid sees: where the lattice leaves a gap to a curved wall the fluid
+/// sum under the liquid falls well short of the wetted value, and the
+/// ramp of the dynamics (20 % to 80 %) left the bottom of the seeded
+/// cylinder 13 % dry and its vertical load 12.8 % short of the weight at
+/// t = 0 (0.9 % with this one). In the dynamics the lower ramp moved the
+/// sloshing frequency of the short box from 0.77 % to 3.35 % off, so it
+/// stays there.
+#[inline]
+pub fn load_wetness(fill: f32) -> f32 {
+    wetness(fill, LOAD_WET.0, LOAD_WET.1)
+}
+
 /// Floor of the wall Shepard sum.
 pub const GAMMA_B_FLOOR: f32 = 1e-6;
 
-/// One element: `(p_b, wetness)`. The wetness
-/// `omega_b = clamp((gamma_b / gamma_wet,b - 0.2) / 0.6, 0, 1)` compares the fluid Shepard sum with what a fully wetted
+/// One element: `(p_b, fill)`, the fill `gamma_b / gamma_wet,b` giving the
+/// wetness `omega_b = clamp((fill - WET_LO) / (WET_HI - WET_LO), 0, 1)`. It compares the fluid Shepard sum with what a fully wetted
 /// element at that place would see (1/2 on a flat face): 1 under the
 /// liquid, 0 on dry walls (our choice; dry walls are then treated like the
 /// void above a free surface).
@@ -37,9 +65,7 @@ pub fn element(env: &Env, f: &FluidView, fr: &FrameAcc, e: usize) -> (f32, f32) 
         }
     });
     let p = num / den.max(GAMMA_B_FLOOR);
-    // Ramp from 0 at 20 % to 1 at 80 % of the wetted value, so that the
-    // discrete sum's few-per-cent deficit under the liquid still gives 1.
-    (p, ((den / w.gamma_wet[e] - 0.2) / 0.6).clamp(0.0, 1.0))
+    (p, den / w.gamma_wet[e])
 }
 
 /// All elements.
@@ -48,8 +74,8 @@ pub fn run(env: &Env, f: &FluidView, fr: &FrameAcc, p_b: &mut [f32], wet: &mut [
         .into_par_iter()
         .enumerate()
         .for_each(|(e, (p, w))| {
-            let (pp, ww) = element(env, f, fr, e);
+            let (pp, fill) = element(env, f, fr, e);
             *p = pp;
-            *w = ww;
+            *w = wetness(fill, WET_LO, WET_HI);
         });
 }
