@@ -230,6 +230,39 @@ pub fn shepard_term(x: V, centroid: V, normal: V, tangent: V, area: f64, h: f64)
         - element_solid_angle(x, centroid, normal, tangent, area) / (4.0 * PI)
 }
 
+/// Distance, in element sides, beyond which [`shepard_term_fast`] treats an
+/// element as a point.
+pub const POINT_ELEMENT_SIDES: f64 = 4.0;
+
+/// [`shepard_term`] with the solid angle of elements further than
+/// [`POINT_ELEMENT_SIDES`] sides approximated by that of a point element,
+/// `Omega = s (r_b - x).n / |r_b - x|^3`. The neglected terms are of relative
+/// order `(side / r)^2 / 24` of a contribution that is itself small there;
+/// the geometry pass uses it every step, since the two atan2 of the exact
+/// solid angle made that pass a fifth of the step.
+#[inline]
+pub fn shepard_term_fast(x: V, centroid: V, normal: V, tangent: V, area: f64, h: f64) -> f64 {
+    let r = sub(centroid, x);
+    let r2 = dot(r, r);
+    if r2 > POINT_ELEMENT_SIDES * POINT_ELEMENT_SIDES * area {
+        let rl = r2.sqrt();
+        dot(r, normal) * area * (shepard_p(rl / h) / (h * h * h) - 1.0 / (4.0 * PI * r2 * rl))
+    } else {
+        shepard_term(x, centroid, normal, tangent, area, h)
+    }
+}
+
+/// [`shepard_gamma`] with [`shepard_term_fast`].
+pub fn shepard_gamma_fast<'a>(
+    x: V,
+    elements: impl Iterator<Item = (V, V, V, f64)> + 'a,
+    h: f64,
+) -> f64 {
+    1.0 + elements
+        .map(|(c, n, t, s)| shepard_term_fast(x, c, n, t, s, h))
+        .sum::<f64>()
+}
+
 /// Geometric Shepard factor at `x` from a list of elements (all of them;
 /// elements beyond `2h` contribute nothing in the continuum limit and can
 /// be left out).

@@ -1,7 +1,7 @@
 //! Geometric Shepard factor (validation.md, geometry): flat wall, edge and
 //! corner of a box, and the exact values at distance d from a flat wall.
 
-use slosh_solver::walls::shepard_gamma;
+use slosh_solver::walls::{shepard_gamma, shepard_gamma_fast};
 
 type E = ([f64; 3], [f64; 3], [f64; 3], f64);
 
@@ -66,6 +66,11 @@ fn distance_from_a_flat_wall_matches_the_exact_values() {
         // 5e-5: the published values have 5 decimals (rounding 5e-6); the
         // midpoint rule on elements of h/40 adds O((a/h)^2) ~ 1e-5.
         assert!((g - exact).abs() < 5e-5, "d/h {d}: {g} vs {exact}");
+        // The solver's form, point elements beyond 4 sides: the neglected
+        // terms add (side / r)^2 / 24 relative on the far elements.
+        let gf = shepard_gamma_fast([0.0125, 0.0125, d * h], els.iter().copied(), h);
+        eprintln!("d/h = {d}: fast gamma = {gf:.6}");
+        assert!((gf - exact).abs() < 5e-5, "fast, d/h {d}: {gf} vs {exact}");
     }
 }
 
@@ -118,5 +123,8 @@ fn box_interior_wall_edge_and_corner() {
         let g = gamma(x, &els, h);
         eprintln!("{what}: gamma = {g:.6} (exact {exact})");
         assert!((g - exact).abs() < 1e-3, "{what}: {g}");
+        let gf = shepard_gamma_fast(x, els.iter().copied(), h);
+        eprintln!("{what}: fast gamma = {gf:.6}");
+        assert!((gf - exact).abs() < 1e-3, "fast, {what}: {gf}");
     }
 }

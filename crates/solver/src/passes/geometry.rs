@@ -6,7 +6,7 @@
 
 use super::{Env, FluidView, Sym, V3};
 use crate::params::GAMMA_FLOOR;
-use crate::walls::shepard_term;
+use crate::walls::shepard_term_fast;
 use rayon::prelude::*;
 
 /// Outputs of one particle.
@@ -44,8 +44,8 @@ pub fn particle(env: &Env, wet: &[f32], x: V3, cell: u32) -> GeometryOut {
             if om <= 0.0 {
                 continue;
             }
-            gamma +=
-                om as f64 * shepard_term(xd, f64v(c), f64v(n), f64v(w.tangent[e]), s as f64, h);
+            gamma += om as f64
+                * shepard_term_fast(xd, f64v(c), f64v(n), f64v(w.tangent[e]), s as f64, h);
             let ws = env.k.w(r2.sqrt()) * s * om;
             super::axpy(&mut g, ws, n);
             m[0] += r[0] * n[0] * ws;
