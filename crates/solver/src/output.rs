@@ -78,7 +78,8 @@ pub fn timeseries_header(loads: bool, energies: bool) -> Vec<&'static str> {
     if loads {
         h.extend([
             "Fx", "Fy", "Fz", "Mx", "My", "Mz", "Fx_world", "Fy_world", "Fz_world", "Mx_world",
-            "My_world", "Mz_world",
+            "My_world", "Mz_world", "Fx_fluid", "Fy_fluid", "Fz_fluid", "Mx_fluid", "My_fluid",
+            "Mz_fluid",
         ]);
     }
     if energies {
@@ -103,8 +104,11 @@ pub struct TimeSeriesRow {
     pub angle: f64,
     /// Rotation world-from-tank at `t`, for the world-frame loads.
     pub rotation: [[f64; 3]; 3],
-    /// Loads, when the output is on.
+    /// Loads from the wall pressure, when the output is on.
     pub loads: Option<Loads>,
+    /// Loads from the fluid's momentum balance (tank frame), when the
+    /// output is on.
+    pub fluid_loads: Option<Loads>,
     /// Energies, when the output is on.
     pub energies: Option<Energies>,
     /// Last time step (s).
@@ -131,7 +135,16 @@ impl TimeSeriesRow {
             let l = self.loads.unwrap_or_default();
             let fw = rotate(&self.rotation, l.force);
             let mw = rotate(&self.rotation, l.moment);
-            for v in l.force.iter().chain(&l.moment).chain(&fw).chain(&mw) {
+            let lf = self.fluid_loads.unwrap_or_default();
+            for v in l
+                .force
+                .iter()
+                .chain(&l.moment)
+                .chain(&fw)
+                .chain(&mw)
+                .chain(&lf.force)
+                .chain(&lf.moment)
+            {
                 c.push(fmt_num(*v));
             }
         }

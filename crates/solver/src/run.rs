@@ -256,6 +256,7 @@ impl Driver<'_> {
             angle: frame.angle,
             rotation: frame.rotation,
             loads: self.loads.then(|| self.sim.loads()),
+            fluid_loads: self.loads.then(|| self.sim.momentum_loads()),
             energies: self.energies.then(|| self.sim.energies(&frame)),
             dt: info.map_or(0.0, |i| i.dt),
             u_max,

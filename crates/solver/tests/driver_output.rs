@@ -23,6 +23,10 @@ fn row(t: f64, k: u64) -> TimeSeriesRow {
             force: [1.0, 2.0 + t, -3.0],
             moment: [0.5, -t, 0.25],
         }),
+        fluid_loads: Some(Loads {
+            force: [1.5, 2.0, -3.5 + t],
+            moment: [0.25, t, -0.5],
+        }),
         energies: Some(Energies {
             kinetic: 0.1 + 0.2 * t,
             potential: -t / 3.0,
@@ -40,9 +44,9 @@ fn row(t: f64, k: u64) -> TimeSeriesRow {
 #[test]
 fn header_follows_output_switches() {
     let all = timeseries_header(true, true);
-    assert_eq!(all.len(), 2 + 12 + 2 + 5);
+    assert_eq!(all.len(), 2 + 18 + 2 + 5);
     assert_eq!(&all[..4], &["t", "angle_deg", "Fx", "Fy"]);
-    assert!(all.contains(&"Mz_world") && all.contains(&"Ekin"));
+    assert!(all.contains(&"Mz_world") && all.contains(&"Mz_fluid") && all.contains(&"Ekin"));
     let bare = timeseries_header(false, false);
     assert_eq!(
         bare,
@@ -88,6 +92,9 @@ fn rows_round_trip_exactly_with_world_frame_loads() {
     assert_eq!(get("Fz_world"), -3.0);
     assert!((get("Mx_world") - r.t).abs() < 1e-15);
     assert!((get("My_world") - 0.5).abs() < 1e-15);
+    // The momentum-balance loads stay in the tank frame.
+    assert_eq!(get("Fz_fluid"), -3.5 + r.t);
+    assert_eq!(get("My_fluid"), r.t);
 }
 
 #[test]
