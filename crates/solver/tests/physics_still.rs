@@ -13,6 +13,8 @@ struct Still {
     drift: f64,
     /// Relative error of the mean vertical load against the weight.
     load_err: f64,
+    /// The same for the momentum-balance load.
+    load_err_fluid: f64,
     /// Mean kinetic energy over the first and the last quarter (J).
     ke_first: f64,
     ke_last: f64,
@@ -53,6 +55,7 @@ fn still_box(n: f64, periods: f64) -> Still {
     let t_end = periods * (h_fill / g).sqrt();
     let mut ke = Vec::new();
     let mut fz = Vec::new();
+    let mut fz_fluid = Vec::new();
     // Time-averaged pressure per dr-thick depth layer over the last quarter
     // (sum of p, sum of depth, count): an acoustic (breathing) mode of a
     // few per cent makes instantaneous particle values a measure of that
@@ -65,6 +68,7 @@ fn still_box(n: f64, periods: f64) -> Still {
         ke.push(s.energies(&frame(s.time())).kinetic);
         if s.time() > 0.5 * t_end {
             fz.push(s.loads().force[2]);
+            fz_fluid.push(s.momentum_loads().force[2]);
         }
         if s.time() > 0.75 * t_end && k.is_multiple_of(5) {
             let sn = s.snapshot();
@@ -95,6 +99,8 @@ fn still_box(n: f64, periods: f64) -> Still {
     let drift = top_mean(&snap) - z0;
     let fz_mean = fz.iter().sum::<f64>() / fz.len() as f64;
     let load_err = (fz_mean + mass * g).abs() / (mass * g);
+    let fzf_mean = fz_fluid.iter().sum::<f64>() / fz_fluid.len() as f64;
+    let load_err_fluid = (fzf_mean + mass * g).abs() / (mass * g);
     let nq = ke.len() / 4;
     let ke_first = ke[..nq].iter().sum::<f64>() / nq as f64;
     let ke_last = ke[ke.len() - nq..].iter().sum::<f64>() / nq as f64;
@@ -107,6 +113,7 @@ fn still_box(n: f64, periods: f64) -> Still {
         layer_err,
         drift,
         load_err,
+        load_err_fluid,
         ke_first,
         ke_last,
         mgh: mass * g * h_fill,
@@ -114,12 +121,13 @@ fn still_box(n: f64, periods: f64) -> Still {
         dr,
     };
     eprintln!(
-        "still box {n} across, {periods} sqrt(H/g): {} particles, {} steps, layer pressure error {:.4}, drift {:+.3} dr, load error {:.4}, KE first {:.3e} last {:.3e} (M g H = {:.3e}), outside {outside}, penetration guard per particle-step {:.4}",
+        "still box {n} across, {periods} sqrt(H/g): {} particles, {} steps, layer pressure error {:.4}, drift {:+.3} dr, load error {:.4} (momentum balance {:.4}), KE first {:.3e} last {:.3e} (M g H = {:.3e}), outside {outside}, penetration guard per particle-step {:.4}",
         sim.n_particles(),
         sim.steps(),
         r.layer_err,
         r.drift / dr,
         r.load_err,
+        r.load_err_fluid,
         r.ke_first,
         r.ke_last,
         r.mgh,
@@ -141,6 +149,11 @@ fn still_box_stays_hydrostatic() {
     );
     assert!(r.drift.abs() < 0.5 * r.dr, "surface drift {}", r.drift);
     assert!(r.load_err < 0.01, "vertical load error {}", r.load_err);
+    assert!(
+        r.load_err_fluid < 0.01,
+        "momentum-balance vertical load error {}",
+        r.load_err_fluid
+    );
     // Small: the kinetic energy stays below 1e-4 of M g H, i.e. velocities
     // below 1.4 % of sqrt(g H).
     assert!(r.ke_last < 1e-4 * r.mgh, "kinetic energy {}", r.ke_last);
