@@ -9,23 +9,21 @@ use slosh_case::Scene;
 use slosh_solver::{FrameState, Simulation};
 use std::path::Path;
 
-#[test]
-// FAILS at present (measured 2026-12-15 on the default scene, alpha 0.05,
-// hybrid pressure gradient, shifting on): no guard trips over the 0.3 s,
-// max density deviation 2.66 % (limit 5 %), late KE 6.5e-3 m g dr (limit
-// 1e-2), but the mean vertical load from the wall pressure over the second
-// half is 6.6 % off the weight (limit 3 %); the momentum-balance load
-// (`momentum_loads`) is 2.5 % off. Over 1.4 s the wall-pressure load
-// swings by +-27 % with a period of 0.47 s and a mean 9 % high, while the
-// fluid's own vertical acceleration swings by only +-3 % of g: the wall
-// pressure extrapolated to the curved shell is biased, not the motion.
-// The penetration guard acts on 12.5 % of particle-steps.
-// History: 2026-12-12 (symmetric form, wall projector): load 12.6 %, KE
-// 8.1e-2; 2026-12-15 before the wall-facing rule of the free-surface
-// detection (which had flagged the whole bottom row of the shell, so
-// the symmetric form ran there): density 4.7 %, load 6.2 %, KE 2.0e-2.
-#[ignore = "fails: seeded cylinder does not yet stay at rest (see comment)"]
-fn seeded_cylinder_stays_at_rest() {
+/// What one run of the seeded default tank at rest measured.
+struct Cyl {
+    dev_max: f64,
+    /// Mean vertical load over the second half against the weight: from
+    /// the wall pressure, and from the momentum balance.
+    load_err: f64,
+    load_err_fluid: f64,
+    /// Largest kinetic energy over the second half over m g dr.
+    ke_late: f64,
+    /// Mean particle pressure error over the second half, particles deeper
+    /// than 2h, relative to rho0 g R.
+    p_offset: f64,
+}
+
+fn at_rest(t_end: f64) -> Cyl {
     let scene = Scene::default_scene();
     let (case, _) = slosh_seed::seed(&scene, Path::new(".")).expect("default scene seeds");
     let mut sim = Simulation::new(&case).unwrap();
@@ -33,23 +31,23 @@ fn seeded_cylinder_stays_at_rest() {
     let g = 9.81;
     let rho0 = case.meta.rho0;
     let dr = case.meta.dr;
+    let h = case.meta.h;
+    let zs = case.meta.fill_level;
+    let radius = 0.175;
     let mass: f64 = case.fluid.mass.iter().map(|&m| m as f64).sum();
-    // About 20 sqrt(H / g) with H = 0.175 m: the settling of the gaps and a
-    // few acoustic and gravity-wave periods.
-    let t_end: f64 = std::env::var("CYL_T")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(0.3);
     let mut fz = Vec::new();
-    let mut fz_m = Vec::new();
+    let mut fz_fluid = Vec::new();
     let mut ke_late = 0.0f64;
     let mut dev_max = 0.0f64;
+    let (mut p_sum, mut p_n) = (0.0f64, 0usize);
+    let mut k = 0usize;
     while sim.time() < t_end {
         if let Err(e) = sim.step(&frame) {
             panic!("step {} t = {:.4}: {e:?}", sim.steps(), sim.time());
         }
-        let dev = sim
-            .snapshot()
+        k += 1;
+        let snap = sim.snapshot();
+        let dev = snap
             .density
             .iter()
             .map(|&r| ((r as f64) - rho0).abs() / rho0)
@@ -58,39 +56,89 @@ fn seeded_cylinder_stays_at_rest() {
         let t = sim.time();
         if t > 0.5 * t_end {
             fz.push(sim.loads().force[2]);
-            fz_m.push(sim.momentum_loads().force[2]);
+            fz_fluid.push(sim.momentum_loads().force[2]);
             ke_late = ke_late.max(sim.energies(&frame(t)).kinetic);
+            if k.is_multiple_of(5) {
+                for i in 0..snap.mass.len() {
+                    let depth = zs - snap.position[i][2] as f64;
+                    if depth > 2.0 * h {
+                        p_sum += (snap.pressure[i] as f64 - rho0 * g * depth) / (rho0 * g * radius);
+                        p_n += 1;
+                    }
+                }
+            }
         }
     }
-    let fz_mean = fz.iter().sum::<f64>() / fz.len() as f64;
-    let load_err = (fz_mean + mass * g).abs() / (mass * g);
-    let fzm_mean = fz_m.iter().sum::<f64>() / fz_m.len() as f64;
-    let load_err_m = (fzm_mean + mass * g).abs() / (mass * g);
+    let err = |v: &[f64]| (v.iter().sum::<f64>() / v.len() as f64 + mass * g).abs() / (mass * g);
+    let r = Cyl {
+        dev_max,
+        load_err: err(&fz),
+        load_err_fluid: err(&fz_fluid),
+        ke_late: ke_late / (mass * g * dr),
+        p_offset: p_sum / p_n as f64,
+    };
     eprintln!(
-        "seeded cylinder: momentum-balance vertical load error {:.3} %",
-        100.0 * load_err_m
-    );
-    let ke_ref = mass * g * dr;
-    let pen = sim.counters().penetration as f64 / (sim.steps() as f64 * sim.n_particles() as f64);
-    eprintln!(
-        "seeded cylinder: steps {} max density deviation {:.3} % load error {:.3} % \
-         late KE / (m g dr) {:.3e}, penetration guard per particle-step {:.4}",
+        "seeded cylinder, {t_end:.3} s at rest: {} steps, max density deviation {:.3} %, \
+         vertical load error {:.3} % (momentum balance {:.3} %), late KE / (m g dr) {:.3e}, \
+         mean interior pressure error {:+.4} rho0 g R, penetration guard per particle-step {:.4}",
         sim.steps(),
-        100.0 * dev_max,
-        100.0 * load_err,
-        ke_late / ke_ref,
-        pen
+        100.0 * r.dev_max,
+        100.0 * r.load_err,
+        100.0 * r.load_err_fluid,
+        r.ke_late,
+        r.p_offset,
+        sim.counters().penetration as f64 / (sim.steps() as f64 * sim.n_particles() as f64)
     );
+    r
+}
+
+/// 10 sqrt(H / g), H = R = 0.175 m (issue 4's still tank).
+fn t_rest() -> f64 {
+    10.0 * (0.175f64 / 9.81).sqrt()
+}
+
+#[test]
+// Measured 2026-12-15 (1.336 s, about 65 s): max density deviation 2.76 %,
+// momentum-balance load error 0.13 %, late KE 2.9e-3 m g dr; the
+// penetration guard acts on 16 % of particle-steps.
+fn seeded_cylinder_settles_at_rest() {
+    let r = at_rest(t_rest());
     // Weakly compressible at Mach 0.1: the hydrostatic excess is 1 %, so 5 %
     // (the guard's limit) leaves room for acoustic noise only.
-    assert!(dev_max < 0.05, "density deviation {dev_max}");
-    // Over the second half the tank carries the liquid's weight within 3 %
-    // (the box test asks 1 % after a longer settling).
-    assert!(load_err < 0.03, "vertical load error {load_err}");
+    assert!(r.dev_max < 0.05, "density deviation {}", r.dev_max);
+    // The walls hold the liquid: averaged over the second half (about 12
+    // periods of the acoustic mode, 4 R / c0 = 0.053 s, whose swing of up
+    // to 30 % of the weight the 15 Hz filter of the moments removes), the
+    // reaction the scheme applies equals the weight within 1 %.
+    assert!(
+        r.load_err_fluid < 0.01,
+        "momentum-balance vertical load error {}",
+        r.load_err_fluid
+    );
     // At rest the kinetic energy stays below 1 % of m g dr (the energy of
     // lowering the whole liquid by one particle spacing).
+    assert!(r.ke_late < 1e-2, "kinetic energy {} m g dr", r.ke_late);
+}
+
+#[test]
+// FAILS at present (measured 2026-12-15, 1.336 s): the mean vertical load
+// from the wall pressure is 7.8 % off the weight (the momentum balance of
+// the same run: 0.13 %) and the interior pressure sits 5.6 % of rho0 g R
+// below hydrostatic on average. The pressure extrapolated to the
+// curved shell is biased, and with the difference form a uniform offset
+// of the pressure does not move the fluid, so nothing in the dynamics
+// corrects it.
+// History: 2026-12-12 (symmetric form, wall projector, 0.3 s): load 12.6 %,
+// KE 8.1e-2 m g dr; 2026-12-15 before the wall-facing rule of the
+// free-surface detection (which flagged the whole bottom row of the shell,
+// so the symmetric form ran there): density 4.7 %, load 6.2 %, KE 2.0e-2.
+#[ignore = "fails: wall-pressure load on the seeded cylinder 8 % off (see comment)"]
+fn seeded_cylinder_wall_pressure_is_hydrostatic() {
+    let r = at_rest(t_rest());
+    assert!(r.load_err < 0.01, "vertical load error {}", r.load_err);
     assert!(
-        ke_late < 1e-2 * ke_ref,
-        "kinetic energy {ke_late} J vs m g dr {ke_ref} J"
+        r.p_offset.abs() < 0.01,
+        "interior pressure offset {}",
+        r.p_offset
     );
 }
