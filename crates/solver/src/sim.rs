@@ -674,14 +674,19 @@ impl Simulation {
         None
     }
 
+    /// Frame accelerations of the last evaluation (at rest before any).
+    fn last_frame_acc(&self) -> FrameAcc {
+        let frame = self
+            .last_frame
+            .unwrap_or_else(|| FrameState::at_rest(self.t));
+        FrameAcc::new(&frame, self.params.gravity, self.params.pivot)
+    }
+
     /// Pressure force (+ no-slip shear) and moment about the pivot on the
     /// tank, tank frame, at the current state.
     pub fn loads(&self) -> Loads {
         let p = &self.params;
-        let frame = self
-            .last_frame
-            .unwrap_or_else(|| FrameState::at_rest(self.t));
-        let fr = FrameAcc::new(&frame, p.gravity, p.pivot);
+        let fr = self.last_frame_acc();
         let env = self.env();
         let view = self.view();
         let w = &self.walls;
@@ -757,10 +762,7 @@ impl Simulation {
     /// extrapolated wall pressure instead, and the two should agree.
     pub fn momentum_loads(&self) -> Loads {
         let p = &self.params;
-        let frame = self
-            .last_frame
-            .unwrap_or_else(|| FrameState::at_rest(self.t));
-        let fr = FrameAcc::new(&frame, p.gravity, p.pivot);
+        let fr = self.last_frame_acc();
         let o = p.pivot;
         let (force, moment) = (0..self.pos.len())
             .into_par_iter()
