@@ -142,3 +142,43 @@ fn seeded_cylinder_wall_pressure_is_hydrostatic() {
         r.p_offset
     );
 }
+
+#[test]
+fn no_free_surface_flags_in_the_lower_shell() {
+    // The free surface of the seeded tank is the plane z = 0. The lattice
+    // leaves a groove along the bottom of the shell; before the wall-facing
+    // rule of the detection, Marrone's umbrella test flagged its whole row
+    // (43 particles, 5 % of those below z = -0.1 m). Nothing below 2h from
+    // the surface is free surface, so at most a stray 1 % may be flagged.
+    let scene = Scene::default_scene();
+    let (case, _) = slosh_seed::seed(&scene, Path::new(".")).expect("default scene seeds");
+    let mut sim = Simulation::new(&case).unwrap();
+    sim.step(&|t| FrameState::at_rest(t)).unwrap();
+    let snap = sim.snapshot();
+    let flags = snap.free_surface.expect("shifting on: detection runs");
+    let low: Vec<usize> = (0..flags.len())
+        .filter(|&i| (snap.position[i][2] as f64) < -0.1)
+        .collect();
+    let flagged = low.iter().filter(|&&i| flags[i] != 0).count();
+    // The surface itself is detected: most particles of the top layer.
+    let top_z = snap.position.iter().map(|p| p[2]).fold(f32::MIN, f32::max);
+    let top: Vec<usize> = (0..flags.len())
+        .filter(|&i| snap.position[i][2] > top_z - 0.5 * case.meta.dr as f32)
+        .collect();
+    let top_flagged = top.iter().filter(|&&i| flags[i] != 0).count();
+    eprintln!(
+        "lower shell: {flagged} of {} flagged; top layer: {top_flagged} of {} flagged",
+        low.len(),
+        top.len()
+    );
+    assert!(
+        (flagged as f64) < 0.01 * low.len() as f64,
+        "{flagged} of {} particles below z = -0.1 m flagged",
+        low.len()
+    );
+    assert!(
+        top_flagged as f64 > 0.9 * top.len() as f64,
+        "only {top_flagged} of {} top-layer particles flagged",
+        top.len()
+    );
+}
