@@ -109,8 +109,9 @@ fn first_mode_frequency_coarse() {
 }
 
 #[test]
-// Measured: 1.97 % (fitted 8.779 vs 8.956 rad/s), 40 s.
-#[ignore = "about 40 s"]
+// Measured 2026-12-15, hybrid pressure gradient: 1.67 % (fitted 9.106 vs
+// 8.956 rad/s), 21 s (symmetric form before: 1.97 %, 40 s).
+#[ignore = "about 21 s; the L = 0.2 m case covers CI"]
 fn first_mode_frequency() {
     // 8 particles across the depth, L = 0.3 m.
     let err = run_case(0.3, 0.0125);
