@@ -101,16 +101,18 @@ pub fn particle(
         // the wall sum's direction) faces the wall, not a void: a gap the
         // lattice left between the fluid and a curved wall is not a free
         // surface (our choice; Marrone's test knows no walls).
-        let faces_wall = fs.is_some_and(|s| {
-            let w = s.wall_gradient[i];
-            let wn = super::dot(w, n_c);
-            wn > 0.0 && wn * wn > 0.5 * super::dot(w, w)
-        });
+        let faces_wall = || {
+            fs.is_some_and(|s| {
+                let w = s.wall_gradient[i];
+                let wn = super::dot(w, n_c);
+                wn > 0.0 && wn * wn > 0.5 * super::dot(w, w)
+            })
+        };
         let candidate_free = lam_i > LAMBDA_SURFACE
             && lam_i <= LAMBDA_INTERIOR
             && n_c != [0.0; 3]
             && !occupied
-            && !faces_wall;
+            && !faces_wall();
         out.free_surface = (lam_i <= LAMBDA_SURFACE || candidate_free) as u32;
         let g = super::sym_mul(li, lsum);
         let gn = super::dot(g, g).sqrt();

@@ -9,6 +9,14 @@
 //!   surface): the bracket loses `2 p_i E_i`, with
 //!   `E_i = sum_j gradW V_j + sum_b W n_b s_b`, and becomes
 //!   `sum_j (p_j - p_i) gradW V_j + sum_b (p_b - p_i) W n_b s_b`.
+//! - shifting (Sun et al. 2019), completed at walls by `+ sum_b W n_b s_b`,
+//!   zero on the free surface, tangential within `2h` of it, capped at
+//!   `U_ref / 2`.
+//! - surface tension (when `sigma > 0`, our scaling, continuum surface force
+//!   as in Morris 2000): `a_ST = -(sigma / rho_i) (div n)_i |c_i| n_i`, with
+//!   `(div n)_i = sum_j (n_j - n_i).(L_i gradW) V_j` and the wall-completed
+//!   colour gradient `c_i = sum_j gradW V_j + sum_b W n_b s_b` as the surface
+//!   delta.
 //!
 //! Why the difference form next to walls: `E_i` vanishes in the continuum
 //! but not on a lattice cut by a wall (for a particle `dr/2` from a flat
@@ -18,15 +26,8 @@
 //! with the hydrostatic pressure: `0.15 g` at the bottom of a tank 8 dr
 //! deep, and more at finer resolution. The free surface keeps the
 //! symmetric form, whose `2 p_i E_i` there is what holds it at `p = 0`
-//! (the difference form alone lets it blow up within 100 steps).
-//! - shifting (Sun et al. 2019), completed at walls by `+ sum_b W n_b s_b`,
-//!   zero on the free surface, tangential within `2h` of it, capped at
-//!   `U_ref / 2`.
-//! - surface tension (when `sigma > 0`, our scaling, continuum surface force
-//!   as in Morris 2000): `a_ST = -(sigma / rho_i) (div n)_i |c_i| n_i`, with
-//!   `(div n)_i = sum_j (n_j - n_i).(L_i gradW) V_j` and the wall-completed
-//!   colour gradient `c_i = sum_j gradW V_j + sum_b W n_b s_b` as the surface
-//!   delta.
+//! (the difference form there too blew the still box up within 54 to 325
+//! steps; docs/solver.md).
 
 use super::{Env, FluidView, FrameAcc, Sym, V3};
 use crate::params::VISCOUS_K;

@@ -14,7 +14,9 @@ pub const WET_LO: f32 = 0.2;
 /// ... and at which it acts fully.
 pub const WET_HI: f32 = 0.8;
 /// The same two fractions for the loads on the tank (see [`load_wetness`]).
-pub const LOAD_WET: (f32, f32) = (0.1, 0.4);
+pub const LOAD_WET_LO: f32 = 0.1;
+/// See [`LOAD_WET_LO`].
+pub const LOAD_WET_HI: f32 = 0.4;
 
 /// Wetness from the fill fraction `gamma_b / gamma_wet,b`: a ramp from
 /// `lo` to `hi`.
@@ -33,7 +35,7 @@ pub fn wetness(fill: f32, lo: f32, hi: f32) -> f32 {
 /// stays there.
 #[inline]
 pub fn load_wetness(fill: f32) -> f32 {
-    wetness(fill, LOAD_WET.0, LOAD_WET.1)
+    wetness(fill, LOAD_WET_LO, LOAD_WET_HI)
 }
 
 /// Floor of the wall Shepard sum.
