@@ -17,8 +17,12 @@
 //!    and `z < level`
 //!    ([`lattice::fill`], hierarchical so that only points near the wall
 //!    query the SDF);
-//! 6. masses `m = rho0 V_exact / n` (the lattice volume `n dr^3` is
-//!    reported with its error before this correction), and the hydrostatic
+//! 6. masses `m_i = rho0 V_i`, `V_i` the liquid a particle stands for
+//!    ([`volumes::cell_volumes`]): `dr^3` for a cell wholly in the liquid,
+//!    and the liquid in the cells along the walls and below the level
+//!    split among the nearest particles, scaled so that the masses add up
+//!    to `rho0 V_exact` (the lattice volume `n dr^3` is reported with its
+//!    error against `V_exact`); and the hydrostatic
 //!    state `p = rho0 |g| (level - z)`, `rho = rho0 + p / c0^2`, with
 //!    `c0 = fluid.sound_speed` or `10 max(u_max, sqrt(|g| H))`, `H` the
 //!    liquid depth; the fluid starts at rest (no velocity array);
@@ -35,6 +39,7 @@
 pub mod error;
 pub mod lattice;
 pub mod tank;
+pub mod volumes;
 
 pub use error::{Result, SeedError};
 pub use lattice::{Cut, Filled, Lattice, Search};
@@ -122,8 +127,18 @@ pub struct SeedReport {
     pub lattice_volume: f64,
     /// `(n dr^3 - V) / V` before the mass correction.
     pub lattice_volume_error: f64,
-    /// Mass of one particle (kg).
+    /// Mean mass of a particle (kg), `rho0 V / n`.
     pub particle_mass: f64,
+    /// Smallest and largest particle volume over `dr^3`: 1 for a particle
+    /// whose cell lies wholly in the liquid, more for one next to a gap
+    /// that the lattice leaves at a wall or below the level, less for one
+    /// whose cell the wall cuts.
+    pub volume_range: [f64; 2],
+    /// Cells along the walls and the surface whose liquid was sampled.
+    pub sampled_cells: usize,
+    /// `(sampled - V) / V`: the sampling error of the split, before the
+    /// volumes are scaled to the exact `V`.
+    pub sampled_volume_error: f64,
     /// Total fluid mass (kg), `rho0 V`.
     pub total_mass: f64,
     /// Expected neighbours of an interior particle, `4/3 pi (2h)^3 / dr^3`.
@@ -146,7 +161,8 @@ pub fn format_report(r: &SeedReport) -> String {
         "seeded {} particles, {} boundary elements in {:.2} s\n\
          \x20 dr = {:.6} m, h = {:.6} m, c0 = {:.3} m/s, ~{:.0} neighbours\n\
          \x20 fill level {:.6} m, fraction {:.6}, liquid volume {:.6e} m^3\n\
-         \x20 lattice volume {:.6e} m^3 ({:+.3} % before mass correction), mass {:.6} kg ({:.4e} kg each)",
+         \x20 lattice volume {:.6e} m^3 ({:+.3} % of the liquid), mass {:.6} kg ({:.4e} kg on average)\n\
+         \x20 particle volumes {:.3} to {:.3} dr^3 (the liquid split among the lattice cells, {} sampled along walls and surface, {:+.3} % sampling error)",
         r.particles,
         r.elements,
         r.seconds,
@@ -160,7 +176,11 @@ pub fn format_report(r: &SeedReport) -> String {
         r.lattice_volume,
         100.0 * r.lattice_volume_error,
         r.total_mass,
-        r.particle_mass
+        r.particle_mass,
+        r.volume_range[0],
+        r.volume_range[1],
+        r.sampled_cells,
+        100.0 * r.sampled_volume_error
     );
     for w in &r.warnings {
         s.push_str("\n  warning: ");
@@ -572,11 +592,22 @@ pub fn seed(scene: &Scene, scene_dir: &Path) -> Result<(Case, SeedReport)> {
     if lattice_volume_error.abs() > 0.1 {
         warnings.push(format!(
             "the lattice volume differs from the liquid volume by {:+.1} %: the resolution is \
-             coarse for this tank (masses are corrected)",
+             coarse for this tank (the particles next to the gaps take their volume)",
             100.0 * lattice_volume_error
         ));
     }
     let rho0 = scene.fluid.rho0;
+    let cells = volumes::cell_volumes(&fluid_sdf, &lattice, &cut, &filled.points)
+        .map_err(|e| SeedError::invalid("resolution.dr", e))?;
+    let sampled_volume: f64 = cells.volume.iter().sum();
+    // The samples miss the exact volume by about a sample per wall cell;
+    // the exact volume decides the mass.
+    let scale = liquid_volume / sampled_volume;
+    let volume: Vec<f64> = cells.volume.iter().map(|v| v * scale).collect();
+    let cell = dr.powi(3);
+    let (vmin, vmax) = volume
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
     let mass = rho0 * liquid_volume / n as f64;
     let fluid = FluidArrays {
         position: filled
@@ -590,7 +621,7 @@ pub fn seed(scene: &Scene, scene_dir: &Path) -> Result<(Case, SeedReport)> {
             .iter()
             .map(|p| (rho0 + rho0 * gmag * (level - p[2]) / (c0 * c0)) as f32)
             .collect(),
-        mass: vec![mass as f32; n],
+        mass: volume.iter().map(|v| (rho0 * v) as f32).collect(),
     };
 
     // Boundary elements: walls, then obstacles.
@@ -686,10 +717,13 @@ pub fn seed(scene: &Scene, scene_dir: &Path) -> Result<(Case, SeedReport)> {
         lattice_volume,
         lattice_volume_error,
         particle_mass: mass,
-        total_mass: mass * n as f64,
+        volume_range: [vmin / cell, vmax / cell],
+        sampled_cells: cells.sampled_cells,
+        sampled_volume_error: (sampled_volume - liquid_volume) / liquid_volume,
+        total_mass: rho0 * liquid_volume,
         expected_neighbours: 4.0 / 3.0 * std::f64::consts::PI * (2.0 * h).powi(3) / dr.powi(3),
         lattice_points: lattice.len(),
-        sdf_queries: filled.sdf_queries,
+        sdf_queries: filled.sdf_queries + cells.sdf_queries,
         memory_estimate_mib: mib,
         seconds: t0.elapsed().as_secs_f64(),
         warnings,

@@ -538,3 +538,88 @@ fn baffles_keep_particles_away_and_give_two_sided_elements() {
     assert!((plus - minus).abs() < 1e-6 * exact);
     assert!((plus - exact).abs() < 5e-3 * exact, "{plus} vs {exact}");
 }
+
+/// Particle volumes `m / rho0` of a seeded case.
+fn volumes(case: &slosh_case::Case) -> Vec<f64> {
+    let rho0 = case.meta.rho0;
+    case.fluid.mass.iter().map(|&m| m as f64 / rho0).collect()
+}
+
+#[test]
+fn particle_volumes_take_the_gap_below_the_level() {
+    // A box 0.2 x 0.1 x 0.2 (centred), dr = 0.01: every wall is a lattice
+    // cell face. The level z = 0.005 lands on the layer at 0.005, which is
+    // dropped, so the top layer's cells end half a cell below the surface;
+    // that half cell belongs to them: 1.5 dr^3 each, dr^3 for every other
+    // particle (the sub-samples at z = 0.00125 and 0.00375 lie below the
+    // level, 0.00625 above: the split is exact here).
+    let tank = Tank::Box {
+        size: [0.2, 0.1, 0.2],
+        baffles: Vec::new(),
+    };
+    let mut s = scene(tank, level(0.005), 10.0);
+    s.resolution.dr = Some(0.01);
+    s.resolution.particles_across_depth = None;
+    let (case, report) = slosh_seed::seed(&s, Path::new(".")).unwrap();
+    let dr3 = 1e-6;
+    let v = volumes(&case);
+    assert_eq!(v.len(), 20 * 10 * 10);
+    let top = case
+        .fluid
+        .position
+        .iter()
+        .map(|p| p[2])
+        .fold(f32::MIN, f32::max);
+    assert!((top as f64 + 0.005).abs() < 1e-7, "top layer at {top}");
+    for (p, &vi) in case.fluid.position.iter().zip(&v) {
+        let want = if p[2] == top { 1.5 * dr3 } else { dr3 };
+        // f32 masses: relative rounding 6e-8.
+        assert!((vi - want).abs() < 1e-6 * want, "{p:?}: {vi:e}");
+    }
+    assert!(report.sampled_volume_error.abs() < 1e-12);
+    assert!((report.volume_range[0] - 1.0).abs() < 1e-9);
+    assert!((report.volume_range[1] - 1.5).abs() < 1e-9);
+}
+
+#[test]
+fn particle_volumes_put_the_liquid_where_it_is() {
+    // The seed's half-full cylinder at 8 across: the lattice covers 79 % of
+    // the liquid. Weighted by their volumes, the particles must carry the
+    // liquid's exact centroid height, -4 R / (3 pi) (and its exact volume).
+    // Equal masses miss it (measured: 0.059 dr low): the half cell below
+    // the level (the layer on the level is dropped at this dr) and the
+    // gaps along the shell are spread over the whole lattice.
+    let s = scene(cylinder(Heads::Flat), level(0.0), 8.0);
+    let (case, report) = slosh_seed::seed(&s, Path::new(".")).unwrap();
+    let dr = case.meta.dr;
+    let v = volumes(&case);
+    let total: f64 = v.iter().sum();
+    let exact = PI * R * R * L / 2.0;
+    assert!((total - exact).abs() < 1e-6 * exact, "{total} vs {exact}");
+    let z_of = |w: &dyn Fn(usize) -> f64| {
+        let (mut s, mut z) = (0.0, 0.0);
+        for (i, p) in case.fluid.position.iter().enumerate() {
+            s += w(i);
+            z += w(i) * p[2] as f64;
+        }
+        z / s
+    };
+    let z_exact = -4.0 * R / (3.0 * PI);
+    let z_weighted = z_of(&|i| v[i]);
+    let z_equal = z_of(&|_| 1.0);
+    println!(
+        "centroid: exact {z_exact:.5} m, volume-weighted {z_weighted:.5} m ({:+.3} dr), equal \
+         masses {z_equal:.5} m ({:+.3} dr); {}",
+        (z_weighted - z_exact) / dr,
+        (z_equal - z_exact) / dr,
+        slosh_seed::format_report(&report)
+    );
+    // A sample goes to a particle up to ~1.4 dr away, so the split keeps a
+    // bias of its own; measured 0.009 dr, a sixth of the equal masses'.
+    // It must stay five times better than they are.
+    assert!(
+        (z_weighted - z_exact).abs() < 0.2 * (z_equal - z_exact).abs(),
+        "weighted {z_weighted}, equal {z_equal}, exact {z_exact}"
+    );
+    assert!(report.sampled_volume_error.abs() < 0.01);
+}

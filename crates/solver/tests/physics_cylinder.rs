@@ -2,8 +2,9 @@
 //! flat heads, half full, 8 particles across the depth) held at rest. Unlike
 //! the hand-built boxes, the seed's lattice leaves gaps of 0.5 dr to ~1.5 dr
 //! to the walls (the +x head is 1.19 dr from the last layer, the shell is
-//! irregular), the normal case for real meshes: the boundary integrals must
-//! hold that still.
+//! irregular), the normal case for real meshes. The particles next to the
+//! gaps stand for them (their volumes, `m / rho0`, take the gap's liquid),
+//! and the boundary integrals must hold that still.
 
 use slosh_case::Scene;
 use slosh_solver::{FrameState, Simulation};
@@ -18,9 +19,22 @@ struct Cyl {
     load_err_fluid: f64,
     /// Largest kinetic energy over the second half over m g dr.
     ke_late: f64,
+    /// Mean kinetic energy over the first tenth (the start-up), the second
+    /// and the last quarter (J).
+    ke_start: f64,
+    ke_q2: f64,
+    ke_q4: f64,
     /// Mean particle pressure error over the second half, particles deeper
     /// than 2h, relative to rho0 g R.
     p_offset: f64,
+    /// Largest time-averaged pressure error of a dr-thick depth layer
+    /// deeper than 2h, over the last quarter, relative to rho0 g R.
+    layer_err: f64,
+    /// Mean height change of the particles of the top layer (m).
+    drift: f64,
+    /// Particles outside the tank at the end.
+    outside: usize,
+    dr: f64,
 }
 
 fn at_rest(t_end: f64) -> Cyl {
@@ -33,13 +47,28 @@ fn at_rest(t_end: f64) -> Cyl {
     let dr = case.meta.dr;
     let h = case.meta.h;
     let zs = case.meta.fill_level;
-    let radius = 0.175;
+    let (radius, length) = (0.175, 0.89);
     let mass: f64 = case.fluid.mass.iter().map(|&m| m as f64).sum();
+    let top_z = case
+        .fluid
+        .position
+        .iter()
+        .map(|p| p[2])
+        .fold(f32::MIN, f32::max);
+    let top: Vec<usize> = (0..case.fluid.position.len())
+        .filter(|&i| case.fluid.position[i][2] > top_z - 0.5 * dr as f32)
+        .collect();
+    let top_mean =
+        |pos: &[[f32; 3]]| top.iter().map(|&i| pos[i][2] as f64).sum::<f64>() / top.len() as f64;
+    let z0 = top_mean(&case.fluid.position);
     let mut fz = Vec::new();
     let mut fz_fluid = Vec::new();
+    let mut ke = Vec::new();
     let mut ke_late = 0.0f64;
     let mut dev_max = 0.0f64;
     let (mut p_sum, mut p_n) = (0.0f64, 0usize);
+    let nl = (radius / dr).ceil() as usize + 1;
+    let mut layers = vec![(0.0f64, 0.0f64, 0usize); nl];
     let mut k = 0usize;
     while sim.time() < t_end {
         if let Err(e) = sim.step(&frame) {
@@ -54,10 +83,12 @@ fn at_rest(t_end: f64) -> Cyl {
             .fold(0.0f64, f64::max);
         dev_max = dev_max.max(dev);
         let t = sim.time();
+        let e_kin = sim.energies(&frame(t)).kinetic;
+        ke.push(e_kin);
         if t > 0.5 * t_end {
             fz.push(sim.loads().force[2]);
             fz_fluid.push(sim.momentum_loads().force[2]);
-            ke_late = ke_late.max(sim.energies(&frame(t)).kinetic);
+            ke_late = ke_late.max(e_kin);
             if k.is_multiple_of(5) {
                 for i in 0..snap.mass.len() {
                     let depth = zs - snap.position[i][2] as f64;
@@ -65,28 +96,79 @@ fn at_rest(t_end: f64) -> Cyl {
                         p_sum += (snap.pressure[i] as f64 - rho0 * g * depth) / (rho0 * g * radius);
                         p_n += 1;
                     }
+                    if t > 0.75 * t_end {
+                        let l = ((depth / dr).round().max(0.0) as usize).min(nl - 1);
+                        layers[l].0 += snap.pressure[i] as f64;
+                        layers[l].1 += depth;
+                        layers[l].2 += 1;
+                    }
                 }
             }
         }
     }
     let err = |v: &[f64]| (v.iter().sum::<f64>() / v.len() as f64 + mass * g).abs() / (mass * g);
+    let snap = sim.snapshot();
+    let outside = snap
+        .position
+        .iter()
+        .filter(|p| {
+            let (x, y, z) = (p[0] as f64, p[1] as f64, p[2] as f64);
+            x.abs() > 0.5 * length || (y * y + z * z).sqrt() > radius
+        })
+        .count();
+    for (l, s) in layers.iter().enumerate().filter(|s| s.1 .2 > 0) {
+        eprintln!(
+            "layer {l}: depth {:.4} m, {} samples, p error {:+.4} rho0 g R",
+            s.1 / s.2 as f64,
+            s.2,
+            (s.0 / s.2 as f64 - rho0 * g * s.1 / s.2 as f64) / (rho0 * g * radius)
+        );
+    }
+    let layer_err = layers
+        .iter()
+        .filter(|s| s.2 > 0 && s.1 / s.2 as f64 > 2.0 * h)
+        .map(|s| (s.0 / s.2 as f64 - rho0 * g * s.1 / s.2 as f64).abs() / (rho0 * g * radius))
+        .fold(0.0f64, f64::max);
+    let nq = ke.len() / 4;
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let nt = ke.len() / 10;
+    eprintln!(
+        "KE by tenths (J): {:?}",
+        (0..10)
+            .map(|q| format!("{:.2e}", mean(&ke[q * nt..(q + 1) * nt])))
+            .collect::<Vec<_>>()
+    );
     let r = Cyl {
         dev_max,
         load_err: err(&fz),
         load_err_fluid: err(&fz_fluid),
         ke_late: ke_late / (mass * g * dr),
+        ke_start: mean(&ke[..nt]),
+        ke_q2: mean(&ke[nq..2 * nq]),
+        ke_q4: mean(&ke[ke.len() - nq..]),
         p_offset: p_sum / p_n as f64,
+        layer_err,
+        drift: top_mean(&snap.position) - z0,
+        outside,
+        dr,
     };
     eprintln!(
         "seeded cylinder, {t_end:.3} s at rest: {} steps, max density deviation {:.3} %, \
          vertical load error {:.3} % (momentum balance {:.3} %), late KE / (m g dr) {:.3e}, \
-         mean interior pressure error {:+.4} rho0 g R, penetration guard per particle-step {:.4}",
+         KE second quarter {:.3e} J, last quarter {:.3e} J, mean interior pressure error \
+         {:+.4} rho0 g R, layer error {:.4} rho0 g R, top-layer drift {:+.3} dr, outside {}, \
+         penetration guard per particle-step {:.4}",
         sim.steps(),
         100.0 * r.dev_max,
         100.0 * r.load_err,
         100.0 * r.load_err_fluid,
         r.ke_late,
+        r.ke_q2,
+        r.ke_q4,
         r.p_offset,
+        r.layer_err,
+        r.drift / dr,
+        r.outside,
         sim.counters().penetration as f64 / (sim.steps() as f64 * sim.n_particles() as f64)
     );
     r
@@ -98,49 +180,83 @@ fn t_rest() -> f64 {
 }
 
 #[test]
-// Measured 2026-12-15 (1.336 s, about 65 s): max density deviation 2.76 %,
-// momentum-balance load error 0.13 %, late KE 2.9e-3 m g dr; the
-// penetration guard acts on 16 % of particle-steps.
+// Measured 2026-12-17 (1.336 s, 90 s wall): density 1.19 %, wall-pressure
+// load 0.32 %, momentum balance 0.12 %, interior pressure +0.12 % of
+// rho0 g R, layer error 0.62 %, drift -0.17 dr, late KE 8.0e-4 m g dr (the
+// last quarter 0.26 of the first tenth), penetration guard on 5.4 % of
+// particle-steps.
+// History: 2026-12-12 (symmetric form, wall projector, 0.3 s): load 12.6 %,
+// KE 8.1e-2 m g dr. 2026-12-15 (hybrid form, equal particle masses, which
+// spread the lattice's gaps at the shell over every particle): density
+// 2.76 %, wall-pressure load 7.8 % short, interior pressure 5.6 % of
+// rho0 g R low, late KE 2.9e-3 m g dr, penetration guard on 16 % of
+// particle-steps.
 fn seeded_cylinder_settles_at_rest() {
     let r = at_rest(t_rest());
     // Weakly compressible at Mach 0.1: the hydrostatic excess is 1 %, so 5 %
     // (the guard's limit) leaves room for acoustic noise only.
     assert!(r.dev_max < 0.05, "density deviation {}", r.dev_max);
     // The walls hold the liquid: averaged over the second half (about 12
-    // periods of the acoustic mode, 4 R / c0 = 0.053 s, whose swing of up
-    // to 30 % of the weight the 15 Hz filter of the moments removes), the
-    // reaction the scheme applies equals the weight within 1 %.
+    // periods of the acoustic mode, 4 R / c0 = 0.053 s, whose swing the
+    // 15 Hz filter of the moments removes), the wall-pressure load and the
+    // reaction the scheme applies both equal the weight within 1 %.
+    assert!(
+        r.load_err < 0.01,
+        "wall-pressure vertical load error {}",
+        r.load_err
+    );
     assert!(
         r.load_err_fluid < 0.01,
         "momentum-balance vertical load error {}",
         r.load_err_fluid
     );
-    // At rest the kinetic energy stays below 1 % of m g dr (the energy of
-    // lowering the whole liquid by one particle spacing).
-    assert!(r.ke_late < 1e-2, "kinetic energy {} m g dr", r.ke_late);
-}
-
-#[test]
-// FAILS at present (measured 2026-12-15, 1.336 s): the mean vertical load
-// from the wall pressure is 7.8 % off the weight (the momentum balance of
-// the same run: 0.13 %) and the interior pressure sits 5.6 % of rho0 g R
-// below hydrostatic on average. The pressure extrapolated to the
-// curved shell is biased, and with the difference form a uniform offset
-// of the pressure does not move the fluid, so nothing in the dynamics
-// corrects it.
-// History: 2026-12-12 (symmetric form, wall projector, 0.3 s): load 12.6 %,
-// KE 8.1e-2 m g dr; 2026-12-15 before the wall-facing rule of the
-// free-surface detection (which flagged the whole bottom row of the shell,
-// so the symmetric form ran there): density 4.7 %, load 6.2 %, KE 2.0e-2.
-#[ignore = "fails: wall-pressure load on the seeded cylinder 8 % off (see comment)"]
-fn seeded_cylinder_wall_pressure_is_hydrostatic() {
-    let r = at_rest(t_rest());
-    assert!(r.load_err < 0.01, "vertical load error {}", r.load_err);
+    // Issue 4's still tank: interior pressure within 1 % of rho0 g R of
+    // hydrostatic, on average and layer by layer (time-averaged over the
+    // last quarter, dr-thick layers centred on the lattice's, deeper than
+    // the kernel support 2h: above it the surface truncates the kernel;
+    // measured there -5 % in the top two), the surface within 0.5 dr of
+    // where it started, no particle through the shell or a head.
     assert!(
         r.p_offset.abs() < 0.01,
         "interior pressure offset {}",
         r.p_offset
     );
+    assert!(r.layer_err < 0.01, "layer pressure error {}", r.layer_err);
+    assert!(r.drift.abs() < 0.5 * r.dr, "top-layer drift {} m", r.drift);
+    assert_eq!(r.outside, 0, "particles outside the tank");
+    // At rest the kinetic energy stays below 1 % of m g dr (the energy of
+    // lowering the whole liquid by one particle spacing), and the start-up
+    // transient decays: the last quarter holds less than half the first
+    // tenth (measured: a quarter). Over this short run the acoustic mode
+    // still beats (the last quarter can exceed the second); the ignored
+    // test below runs three times longer.
+    assert!(r.ke_late < 1e-2, "kinetic energy {} m g dr", r.ke_late);
+    assert!(
+        r.ke_q4 < 0.5 * r.ke_start,
+        "KE {} J at the end, {} J at the start",
+        r.ke_q4,
+        r.ke_start
+    );
+}
+
+#[test]
+// Measured 2026-12-17 (4.0 s, 396 s wall): KE by tenths of the run
+// 1.14e-2, 4.7e-3, 4.8e-3, 6.5e-3, 4.8e-3, 3.1e-3, 3.0e-3, 3.5e-3, 3.3e-3,
+// 3.5e-3 J (m g dr = 8.65 J); wall-pressure load 0.41 %, momentum balance
+// 0.23 %, layer error 0.29 %, top-layer drift -0.35 dr.
+#[ignore = "about 400 s; the 1.34 s run covers CI"]
+fn seeded_cylinder_kinetic_energy_decays() {
+    // 30 sqrt(H/g), as the still box's long test.
+    let r = at_rest(3.0 * t_rest());
+    assert!(r.ke_q4 < r.ke_q2, "KE {} J after {} J", r.ke_q4, r.ke_q2);
+    assert!(
+        r.load_err < 0.01,
+        "wall-pressure vertical load error {}",
+        r.load_err
+    );
+    assert!(r.layer_err < 0.01, "layer pressure error {}", r.layer_err);
+    assert!(r.drift.abs() < 0.5 * r.dr, "top-layer drift {} m", r.drift);
+    assert_eq!(r.outside, 0, "particles outside the tank");
 }
 
 #[test]

@@ -1,0 +1,153 @@
+//! The liquid volume each particle stands for.
+//!
+//! The lattice keeps points at least `dr/2` inside the walls, so along a
+//! wall that is not a lattice plane (a cylinder's shell, a head, a sloping
+//! face) it leaves a gap of up to about `1.4 dr`, and below a level that
+//! falls between layers a gap of up to `dr`. At 8 particles across the depth
+//! of the seed's half-full cylinder the kept cells `n dr^3` cover only 79 %
+//! of the liquid. Giving every particle the same mass `rho0 V / n` spreads
+//! the gaps over the whole liquid: each particle then carries `1.27 dr^3`
+//! on a `dr^3` cell, every kernel sum is inflated by that factor, and the
+//! liquid, which cannot expand into the gaps without losing density, sinks.
+//!
+//! Here the liquid is split among the particles as the lattice's cells
+//! split space: a particle whose cell lies wholly in the liquid stands for
+//! `dr^3`; the liquid in cells along the walls and the surface (kept or not)
+//! goes, sample by sample, to the nearest particle (a Voronoi split, looked
+//! up in a `kiddo` tree). Interior particles keep exactly `dr^3`; those
+//! next to a gap take it over, so kernel sums see the liquid where it is.
+
+use crate::lattice::{fill, Cut, Lattice, Search};
+use rayon::prelude::*;
+use slosh_geom::{Aabb, Sdf};
+use std::collections::HashSet;
+
+/// Samples per cell edge in the cells along walls and surface: 64 per cell,
+/// so a cell's liquid is known to about one sample volume, `dr^3 / 64`.
+pub const SUBSAMPLES: usize = 4;
+
+/// Per-particle volumes and how they were found.
+#[derive(Debug, Clone)]
+pub struct CellVolumes {
+    /// Volume of each point of `points` (m^3), in the same order; before
+    /// any rescaling they add up to the sampled liquid volume.
+    pub volume: Vec<f64>,
+    /// Cells along walls and surface that were sampled.
+    pub sampled_cells: usize,
+    /// SDF evaluations (cell classification and samples).
+    pub sdf_queries: u64,
+}
+
+fn grow(r: Aabb, d: f64) -> Aabb {
+    Aabb {
+        min: r.min.map(|x| x - d),
+        max: r.max.map(|x| x + d),
+    }
+}
+
+/// Split the liquid `{sdf < 0, z < cut.level, inside cut.region}` among
+/// `points`, the points of `lat` that `cut` keeps (any order).
+///
+/// Fails only when the nearest-point tree cannot be built (the message of
+/// `kiddo`).
+pub fn cell_volumes(
+    sdf: &dyn Sdf,
+    lat: &Lattice,
+    cut: &Cut,
+    points: &[[f64; 3]],
+) -> Result<CellVolumes, String> {
+    let dr = lat.dr;
+    let cell = dr * dr * dr;
+    let half_diagonal = 0.5 * 3f64.sqrt() * dr * (1.0 + 1e-9);
+    // Cells wholly in the liquid: the centre deeper than the half diagonal
+    // (the SDF is 1-Lipschitz), the top face below the level, the cell
+    // inside the region. Their centres are kept points.
+    let inner = Cut {
+        margin: half_diagonal,
+        level: cut.level - 0.5 * dr,
+        region: cut.region.map(|r| grow(r, -0.5 * dr)),
+    };
+    // Cells that may hold liquid.
+    let outer = Cut {
+        margin: -half_diagonal,
+        level: cut.level + 0.5 * dr,
+        region: cut.region.map(|r| grow(r, 0.5 * dr)),
+    };
+    let inner_cells = fill(sdf, lat, &inner, Search::Coarse);
+    let outer_cells = fill(sdf, lat, &outer, Search::Coarse);
+    let key = |p: &[f64; 3]| -> [i64; 3] {
+        [0, 1, 2].map(|k| ((p[k] - lat.first[k]) / dr).round() as i64)
+    };
+    let whole: HashSet<[i64; 3]> = inner_cells.points.iter().map(key).collect();
+    let band: Vec<[f64; 3]> = outer_cells
+        .points
+        .iter()
+        .filter(|p| !whole.contains(&key(p)))
+        .copied()
+        .collect();
+
+    let mut volume = vec![0.0; points.len()];
+    if points.is_empty() {
+        return Ok(CellVolumes {
+            volume,
+            sampled_cells: band.len(),
+            sdf_queries: inner_cells.sdf_queries + outer_cells.sdf_queries,
+        });
+    }
+    let tree = kiddo::ImmutableKdTree::<f64, 3>::new_from_slice(points)
+        .map_err(|e| format!("nearest-particle tree: {e}"))?;
+    let nearest = |q: &[f64; 3]| -> usize {
+        tree.query(q)
+            .nearest_one::<kiddo::SquaredEuclidean<f64>>()
+            .execute()
+            .item as usize
+    };
+    for p in &inner_cells.points {
+        volume[nearest(p)] += cell;
+    }
+    let inside_cut = |s: [f64; 3]| {
+        s[2] < cut.level
+            && cut
+                .region
+                .is_none_or(|r| (0..3).all(|k| s[k] > r.min[k] && s[k] < r.max[k]))
+    };
+    let sub = SUBSAMPLES;
+    let offsets: Vec<[f64; 3]> = (0..sub * sub * sub)
+        .map(|a| {
+            let idx = [a % sub, a / sub % sub, a / (sub * sub)];
+            idx.map(|i| ((i as f64 + 0.5) / sub as f64 - 0.5) * dr)
+        })
+        .collect();
+    let owners: Vec<(Vec<usize>, u64)> = band
+        .par_chunks(256)
+        .map(|cells| {
+            let mut own = Vec::new();
+            let mut q = 0u64;
+            for c in cells {
+                for o in &offsets {
+                    let s = [c[0] + o[0], c[1] + o[1], c[2] + o[2]];
+                    if inside_cut(s) {
+                        q += 1;
+                        if sdf.signed_distance(s) < 0.0 {
+                            own.push(nearest(&s));
+                        }
+                    }
+                }
+            }
+            (own, q)
+        })
+        .collect();
+    let sample = cell / (sub * sub * sub) as f64;
+    let mut sdf_queries = inner_cells.sdf_queries + outer_cells.sdf_queries;
+    for (own, q) in owners {
+        sdf_queries += q;
+        for i in own {
+            volume[i] += sample;
+        }
+    }
+    Ok(CellVolumes {
+        volume,
+        sampled_cells: band.len(),
+        sdf_queries,
+    })
+}
