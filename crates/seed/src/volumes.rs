@@ -118,19 +118,34 @@ pub fn cell_volumes(
             idx.map(|i| ((i as f64 + 0.5) / sub as f64 - 0.5) * dr)
         })
         .collect();
+    // Distance of each sample from its cell centre, with a margin for the
+    // rounding of the SDF.
+    let reach: Vec<f64> = offsets
+        .iter()
+        .map(|o| (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]).sqrt() + 1e-9 * dr)
+        .collect();
     let owners: Vec<(Vec<usize>, u64)> = band
         .par_chunks(256)
         .map(|cells| {
             let mut own = Vec::new();
             let mut q = 0u64;
             for c in cells {
-                for o in &offsets {
+                // The SDF is 1-Lipschitz: one query at the centre decides
+                // every sample farther from the wall than from the centre
+                // (a cell cut only by the level needs no other query).
+                let d_c = sdf.signed_distance(*c);
+                q += 1;
+                for (o, &reach) in offsets.iter().zip(&reach) {
                     let s = [c[0] + o[0], c[1] + o[1], c[2] + o[2]];
-                    if inside_cut(s) {
+                    if !inside_cut(s) || d_c >= reach {
+                        continue;
+                    }
+                    let inside = d_c < -reach || {
                         q += 1;
-                        if sdf.signed_distance(s) < 0.0 {
-                            own.push(nearest(&s));
-                        }
+                        sdf.signed_distance(s) < 0.0
+                    };
+                    if inside {
+                        own.push(nearest(&s));
                     }
                 }
             }

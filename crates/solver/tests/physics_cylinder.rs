@@ -6,6 +6,8 @@
 //! gaps stand for them (their volumes, `m / rho0`, take the gap's liquid),
 //! and the boundary integrals must hold that still.
 
+mod common;
+use common::{mean, print_tenths, Layers};
 use slosh_case::Scene;
 use slosh_solver::{FrameState, Simulation};
 use std::path::Path;
@@ -67,8 +69,9 @@ fn at_rest(t_end: f64) -> Cyl {
     let mut ke_late = 0.0f64;
     let mut dev_max = 0.0f64;
     let (mut p_sum, mut p_n) = (0.0f64, 0usize);
-    let nl = (radius / dr).ceil() as usize + 1;
-    let mut layers = vec![(0.0f64, 0.0f64, 0usize); nl];
+    // The layer on the level is dropped at the seed's dr: layers lie at
+    // whole dr below it.
+    let mut layers = Layers::new(dr, 0.0, radius);
     let mut k = 0usize;
     while sim.time() < t_end {
         if let Err(e) = sim.step(&frame) {
@@ -97,10 +100,7 @@ fn at_rest(t_end: f64) -> Cyl {
                         p_n += 1;
                     }
                     if t > 0.75 * t_end {
-                        let l = ((depth / dr).round().max(0.0) as usize).min(nl - 1);
-                        layers[l].0 += snap.pressure[i] as f64;
-                        layers[l].1 += depth;
-                        layers[l].2 += 1;
+                        layers.add(depth, snap.pressure[i] as f64);
                     }
                 }
             }
@@ -116,28 +116,10 @@ fn at_rest(t_end: f64) -> Cyl {
             x.abs() > 0.5 * length || (y * y + z * z).sqrt() > radius
         })
         .count();
-    for (l, s) in layers.iter().enumerate().filter(|s| s.1 .2 > 0) {
-        eprintln!(
-            "layer {l}: depth {:.4} m, {} samples, p error {:+.4} rho0 g R",
-            s.1 / s.2 as f64,
-            s.2,
-            (s.0 / s.2 as f64 - rho0 * g * s.1 / s.2 as f64) / (rho0 * g * radius)
-        );
-    }
-    let layer_err = layers
-        .iter()
-        .filter(|s| s.2 > 0 && s.1 / s.2 as f64 > 2.0 * h)
-        .map(|s| (s.0 / s.2 as f64 - rho0 * g * s.1 / s.2 as f64).abs() / (rho0 * g * radius))
-        .fold(0.0f64, f64::max);
+    let layer_err = layers.worst_error(rho0 * g, rho0 * g * radius, "rho0 g R", 2.0 * h);
     let nq = ke.len() / 4;
-    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let nt = ke.len() / 10;
-    eprintln!(
-        "KE by tenths (J): {:?}",
-        (0..10)
-            .map(|q| format!("{:.2e}", mean(&ke[q * nt..(q + 1) * nt])))
-            .collect::<Vec<_>>()
-    );
+    print_tenths("KE (J)", &ke);
     let r = Cyl {
         dev_max,
         load_err: err(&fz),

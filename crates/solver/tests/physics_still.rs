@@ -60,8 +60,7 @@ fn still_box(n: f64, periods: f64) -> Still {
     // (sum of p, sum of depth, count): an acoustic (breathing) mode of a
     // few per cent makes instantaneous particle values a measure of that
     // mode rather than of the hydrostatic field.
-    let nl = (h_fill / dr).round() as usize;
-    let mut layers = vec![(0.0f64, 0.0f64, 0usize); nl];
+    let mut layers = Layers::new(dr, 0.5 * dr, h_fill);
     let mut k = 0usize;
     run_until(&mut sim, &frame, t_end, |s, _| {
         k += 1;
@@ -74,27 +73,13 @@ fn still_box(n: f64, periods: f64) -> Still {
             let sn = s.snapshot();
             for i in 0..sn.mass.len() {
                 let depth = zb + h_fill - sn.position[i][2] as f64;
-                let l = ((depth / dr).floor().max(0.0) as usize).min(nl - 1);
-                layers[l].0 += sn.pressure[i] as f64;
-                layers[l].1 += depth;
-                layers[l].2 += 1;
+                layers.add(depth, sn.pressure[i] as f64);
             }
         }
     })
     .unwrap();
-    for (l, s) in layers.iter().enumerate().filter(|s| s.1 .2 > 0) {
-        eprintln!(
-            "layer {l}: depth {:.4} m, p error {:+.4} rho0 g H",
-            s.1 / s.2 as f64,
-            (s.0 / s.2 as f64 - rho0 * g * s.1 / s.2 as f64) / (rho0 * g * h_fill)
-        );
-    }
     // Layers deeper than 2 dr (the top two hold the free surface).
-    let layer_err = layers
-        .iter()
-        .filter(|s| s.2 > 0 && s.1 / s.2 as f64 > 2.0 * dr)
-        .map(|s| (s.0 / s.2 as f64 - rho0 * g * s.1 / s.2 as f64).abs() / (rho0 * g * h_fill))
-        .fold(0.0f64, f64::max);
+    let layer_err = layers.worst_error(rho0 * g, rho0 * g * h_fill, "rho0 g H", 2.0 * dr);
     let snap = sim.snapshot();
     let drift = top_mean(&snap) - z0;
     let fz_mean = fz.iter().sum::<f64>() / fz.len() as f64;
@@ -102,6 +87,7 @@ fn still_box(n: f64, periods: f64) -> Still {
     let fzf_mean = fz_fluid.iter().sum::<f64>() / fz_fluid.len() as f64;
     let load_err_fluid = (fzf_mean + mass * g).abs() / (mass * g);
     let nq = ke.len() / 4;
+    print_tenths("KE (J)", &ke);
     let ke_first = ke[..nq].iter().sum::<f64>() / nq as f64;
     let ke_last = ke[ke.len() - nq..].iter().sum::<f64>() / nq as f64;
     let outside = snap
@@ -166,7 +152,10 @@ fn still_box_stays_hydrostatic() {
 // still 5e-5 of M g H), the surface sinks by 0.24 dr and the penetration
 // guard acts on ~10 % of particle-steps: particles keep working their way
 // towards the walls, where the guard holds them at 0.3 dr. Pressure
-// (0.89 %) and load (1.11 %) stay near 1 %.
+// (0.89 %) and load (1.11 %) stay near 1 %. 2026-12-17: the same with
+// half the time step, with alpha = 0.1 (lower, same growth) and with the
+// guard at 0.5 dr (faster growth); only the symmetric form decays (3.1e-5
+// -> 8.1e-6 J) but misses the 1 % load; docs/solver.md has the table.
 #[ignore = "fails: kinetic energy creeps up over long runs (see comment)"]
 fn still_box_kinetic_energy_decays() {
     let r = still_box(12.0, 30.0);

@@ -190,3 +190,70 @@ pub fn run_until(
     }
     Ok(())
 }
+
+/// Pressure sampled by depth, in dr-thick layers centred on the lattice's
+/// layers, for time averages (an acoustic mode of a few per cent makes
+/// single snapshots a measure of that mode, not of the hydrostatic field).
+pub struct Layers {
+    dr: f64,
+    offset: f64,
+    /// Per layer: sum of p, sum of depth, count.
+    bins: Vec<(f64, f64, usize)>,
+}
+
+impl Layers {
+    /// Layers down to `depth_max`; `offset` is the depth of a lattice layer
+    /// modulo dr (dr/2 for a lattice whose cells end at the level, 0 when
+    /// a layer lies on it).
+    pub fn new(dr: f64, offset: f64, depth_max: f64) -> Layers {
+        Layers {
+            dr,
+            offset,
+            bins: vec![(0.0, 0.0, 0); (depth_max / dr).ceil() as usize + 1],
+        }
+    }
+
+    /// One particle's pressure at `depth` below the level.
+    pub fn add(&mut self, depth: f64, p: f64) {
+        let l = ((depth - self.offset) / self.dr + 0.5).floor().max(0.0) as usize;
+        let l = l.min(self.bins.len() - 1);
+        self.bins[l].0 += p;
+        self.bins[l].1 += depth;
+        self.bins[l].2 += 1;
+    }
+
+    /// Prints every layer's mean error against `rho0 g depth` over
+    /// `scale` (a reference pressure, named `scale_name`) and returns the
+    /// largest among the layers whose mean depth exceeds `min_depth`.
+    pub fn worst_error(&self, rho0_g: f64, scale: f64, scale_name: &str, min_depth: f64) -> f64 {
+        let mut worst = 0.0f64;
+        for (l, s) in self.bins.iter().enumerate().filter(|s| s.1 .2 > 0) {
+            let depth = s.1 / s.2 as f64;
+            let err = (s.0 / s.2 as f64 - rho0_g * depth) / scale;
+            eprintln!(
+                "layer {l}: depth {depth:.4} m, {} samples, p error {err:+.4} {scale_name}",
+                s.2
+            );
+            if depth > min_depth {
+                worst = worst.max(err.abs());
+            }
+        }
+        worst
+    }
+}
+
+/// Mean of a series.
+pub fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+/// Prints the mean of each tenth of a series (a kinetic energy history).
+pub fn print_tenths(name: &str, v: &[f64]) {
+    let nt = (v.len() / 10).max(1);
+    let tenths: Vec<String> = v
+        .chunks(nt)
+        .take(10)
+        .map(|c| format!("{:.2e}", mean(c)))
+        .collect();
+    eprintln!("{name} by tenths: {tenths:?}");
+}
