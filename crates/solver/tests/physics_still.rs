@@ -156,6 +156,8 @@ fn still_box_stays_hydrostatic() {
 // half the time step, with alpha = 0.1 (lower, same growth) and with the
 // guard at 0.5 dr (faster growth); only the symmetric form decays (3.1e-5
 // -> 8.1e-6 J) but misses the 1 % load; docs/solver.md has the table.
+// Over 90 sqrt(H/g) the energy peaks at 1.0e-4 J (4-5 s) and falls back
+// to 2.5e-5 J; the drift stays at -0.23 dr.
 #[ignore = "fails: kinetic energy creeps up over long runs (see comment)"]
 fn still_box_kinetic_energy_decays() {
     let r = still_box(12.0, 30.0);
