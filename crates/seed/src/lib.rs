@@ -125,7 +125,7 @@ pub struct SeedReport {
     pub liquid_volume: f64,
     /// `n dr^3` (m^3).
     pub lattice_volume: f64,
-    /// `(n dr^3 - V) / V` before the mass correction.
+    /// `(n dr^3 - V) / V`: the part of the liquid the kept cells miss.
     pub lattice_volume_error: f64,
     /// Mean mass of a particle (kg), `rho0 V / n`.
     pub particle_mass: f64,

@@ -106,7 +106,7 @@ fn at_rest(t_end: f64) -> Cyl {
             }
         }
     }
-    let err = |v: &[f64]| (v.iter().sum::<f64>() / v.len() as f64 + mass * g).abs() / (mass * g);
+    let err = |v: &[f64]| (mean(v) + mass * g).abs() / (mass * g);
     let snap = sim.snapshot();
     let outside = snap
         .position

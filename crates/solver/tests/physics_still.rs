@@ -82,14 +82,12 @@ fn still_box(n: f64, periods: f64) -> Still {
     let layer_err = layers.worst_error(rho0 * g, rho0 * g * h_fill, "rho0 g H", 2.0 * dr);
     let snap = sim.snapshot();
     let drift = top_mean(&snap) - z0;
-    let fz_mean = fz.iter().sum::<f64>() / fz.len() as f64;
-    let load_err = (fz_mean + mass * g).abs() / (mass * g);
-    let fzf_mean = fz_fluid.iter().sum::<f64>() / fz_fluid.len() as f64;
-    let load_err_fluid = (fzf_mean + mass * g).abs() / (mass * g);
+    let load_err = (mean(&fz) + mass * g).abs() / (mass * g);
+    let load_err_fluid = (mean(&fz_fluid) + mass * g).abs() / (mass * g);
     let nq = ke.len() / 4;
     print_tenths("KE (J)", &ke);
-    let ke_first = ke[..nq].iter().sum::<f64>() / nq as f64;
-    let ke_last = ke[ke.len() - nq..].iter().sum::<f64>() / nq as f64;
+    let ke_first = mean(&ke[..nq]);
+    let ke_last = mean(&ke[ke.len() - nq..]);
     let outside = snap
         .position
         .iter()
