@@ -365,10 +365,18 @@ pub enum WallSlip {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PressureGradient {
+    /// Symmetric form `(p_i + p_j)`, `(p_i + p_b)`, except that away from
+    /// the free surface (not on it, not within `2h` of it) its regularising
+    /// part `2 p_i E_i` loses its component along the local wall normal
+    /// `sum_b W n_b s_b`, where `E_i` is the wall-truncation error of the
+    /// lattice rather than disorder. Needs free-surface detection (without
+    /// it, the symmetric form).
+    #[default]
+    WallTangential,
     /// Difference form `(p_j - p_i)`, `(p_b - p_i)` in the bulk and next to
     /// walls, where it is exact for a uniform pressure; the symmetric form on
-    /// the free surface and within `2h` of it. Needs free-surface detection.
-    #[default]
+    /// the free surface and within `2h` of it. Needs free-surface detection
+    /// (without it, the symmetric form).
     Hybrid,
     /// Symmetric form `(p_i + p_j)`, `(p_i + p_b)` everywhere.
     Symmetric,
@@ -378,8 +386,8 @@ pub enum PressureGradient {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Switch {
-    /// On when something needs it (shifting, surface tension, the hybrid
-    /// pressure gradient, an output).
+    /// On when something needs it (shifting, surface tension, the
+    /// wall-tangential or hybrid pressure gradient, an output).
     #[default]
     Auto,
     /// Always on.
@@ -434,7 +442,7 @@ impl Default for Physics {
             alpha: 0.01,
             shifting: true,
             free_surface: Switch::Auto,
-            pressure_gradient: PressureGradient::Hybrid,
+            pressure_gradient: PressureGradient::WallTangential,
             wall: WallSlip::FreeSlip,
             penetration_guard: true,
         }

@@ -39,9 +39,10 @@ pub struct Params {
     pub u_ref: f64,
     /// Free-surface detection on.
     pub free_surface: bool,
-    /// Difference form of the pressure gradient away from the free surface
-    /// (`pressure_gradient = "hybrid"` with detection on).
-    pub difference_pressure: bool,
+    /// Form of the pressure gradient: the scene's, or `Symmetric` when
+    /// free-surface detection is off (the other forms need to know where
+    /// the surface is).
+    pub pressure_gradient: PressureGradient,
     /// Surface normals computed (surface tension, shifting or an output).
     pub normals: bool,
     /// Surface tension coefficient (N/m).
@@ -114,14 +115,20 @@ impl Params {
             Switch::Auto => {
                 ph.shifting
                     || sigma > 0.0
-                    || ph.pressure_gradient == PressureGradient::Hybrid
+                    || ph.pressure_gradient != PressureGradient::Symmetric
                     || wants("free_surface")
                     || wants("normal")
             }
         };
         // The difference form cannot hold a free surface (it is blind to the
-        // missing pressure above it), so it needs to know where that is.
-        let difference_pressure = free_surface && ph.pressure_gradient == PressureGradient::Hybrid;
+        // missing pressure above it), and the wall-tangential form loses the
+        // 1 % load accuracy when it drops the wall-normal regularisation
+        // there too, so both need to know where the surface is.
+        let pressure_gradient = if free_surface {
+            ph.pressure_gradient
+        } else {
+            PressureGradient::Symmetric
+        };
         let normals = free_surface && (ph.shifting || sigma > 0.0 || wants("normal"));
         let cfl = positive("scene.time.cfl", s.time.cfl)?;
         if let Some(dt) = s.time.fixed_dt {
@@ -153,7 +160,7 @@ impl Params {
             shifting: ph.shifting,
             u_ref: MA_SHIFT * c0,
             free_surface,
-            difference_pressure,
+            pressure_gradient,
             normals,
             sigma,
             wall: ph.wall,

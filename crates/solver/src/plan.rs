@@ -5,7 +5,7 @@
 use crate::params::Params;
 use crate::types::SolverError;
 use serde::Serialize;
-use slosh_case::scene::{Diffusion, WallSlip};
+use slosh_case::scene::{Diffusion, PressureGradient, WallSlip};
 
 /// Buffers of the solver.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
@@ -227,9 +227,16 @@ impl Plan {
                 }
             }
         }
-        if p.difference_pressure {
-            inp.push(B::FreeSurface);
-            opts.push("difference_pressure".into());
+        match p.pressure_gradient {
+            PressureGradient::Symmetric => {}
+            PressureGradient::Hybrid => {
+                inp.push(B::FreeSurface);
+                opts.push("difference_pressure".into());
+            }
+            PressureGradient::WallTangential => {
+                inp.push(B::FreeSurface);
+                opts.push("wall_tangential_pressure".into());
+            }
         }
         if p.sigma > 0.0 {
             inp.extend([B::Normal, B::Renormalisation]);

@@ -447,7 +447,7 @@ impl Simulation {
             inv_w_dr: 1.0 / self.kernel.w(p.dr as f32),
             shift_cap: (0.5 * p.u_ref) as f32,
             sigma: p.sigma as f32,
-            difference_pressure: p.difference_pressure,
+            pressure_gradient: p.pressure_gradient,
         };
         let inputs = passes::interaction::Inputs {
             gamma: &self.gamma,

@@ -162,12 +162,15 @@ fn t_rest() -> f64 {
 }
 
 #[test]
-// Measured 2026-12-17 (1.336 s, 90 s wall): density 1.19 %, wall-pressure
-// load 0.32 %, momentum balance 0.12 %, interior pressure +0.12 % of
-// rho0 g R, layer error 0.62 %, drift -0.17 dr, late KE 8.0e-4 m g dr (the
-// last quarter 0.26 of the first tenth), penetration guard on 5.4 % of
-// particle-steps.
-// History: 2026-12-12 (symmetric form, wall projector, 0.3 s): load 12.6 %,
+// Measured 2026-12-17 (1.336 s, wall-tangential pressure gradient, 129 s
+// wall on a loaded machine): density 1.27 %, wall-pressure load 0.70 %,
+// momentum balance 0.05 %, interior pressure -0.11 % of rho0 g R, layer
+// error 0.20 %, drift -0.17 dr, late KE 9.7e-4 m g dr (the last quarter
+// 0.26 of the first tenth), penetration guard on 6.1 % of particle-steps.
+// History: 2026-12-17 (hybrid form, seeded volumes): density 1.19 %,
+// wall-pressure load 0.32 %, momentum balance 0.12 %, interior pressure
+// +0.12 %, layer error 0.62 %, drift -0.17 dr, late KE 8.0e-4 m g dr, guard
+// 5.4 %. 2026-12-12 (symmetric form, wall projector, 0.3 s): load 12.6 %,
 // KE 8.1e-2 m g dr. 2026-12-15 (hybrid form, equal particle masses, which
 // spread the lattice's gaps at the shell over every particle): density
 // 2.76 %, wall-pressure load 7.8 % short, interior pressure 5.6 % of
@@ -228,7 +231,7 @@ fn seeded_cylinder_settles_at_rest() {
 // 0.23 %, layer error 0.29 %, top-layer drift -0.35 dr.
 #[ignore = "about 400 s; the 1.34 s run covers CI"]
 fn seeded_cylinder_kinetic_energy_decays() {
-    // 30 sqrt(H/g), as the still box's long test.
+    // 30 sqrt(H/g), as the still box test.
     let r = at_rest(3.0 * t_rest());
     assert!(r.ke_q4 < r.ke_q2, "KE {} J after {} J", r.ke_q4, r.ke_q2);
     assert!(

@@ -74,12 +74,29 @@ fn default_scheme_plans_every_term() {
     assert!(s.plan().has_buffer(Buffer::DensityGradient));
     assert!(!s.plan().has_buffer(Buffer::FreeSurface));
     assert!(!s.plan().has_buffer(Buffer::Normal));
-    // The hybrid pressure gradient needs the free-surface flags, but not
-    // the normals (only shifting, surface tension or an output use them).
-    let s = sim("[physics]\nshifting = false").unwrap();
-    assert!(s.plan().has_buffer(Buffer::FreeSurface));
-    assert!(!s.plan().has_buffer(Buffer::Normal));
-    assert!(!s.plan().has_buffer(Buffer::Shifting));
+    // The default (wall-tangential) and the hybrid pressure gradients need
+    // the free-surface flags, but not the normals (only shifting, surface
+    // tension or an output use them), and the interaction pass says which
+    // form it runs.
+    for (extra, option) in [
+        ("", "wall_tangential_pressure"),
+        ("\npressure_gradient = \"hybrid\"", "difference_pressure"),
+    ] {
+        let s = sim(&format!("[physics]\nshifting = false{extra}")).unwrap();
+        assert!(s.plan().has_buffer(Buffer::FreeSurface));
+        assert!(!s.plan().has_buffer(Buffer::Normal));
+        assert!(!s.plan().has_buffer(Buffer::Shifting));
+        let inter = s
+            .plan()
+            .passes
+            .iter()
+            .find(|p| p.kind == PassKind::Interaction)
+            .unwrap();
+        assert_eq!(inter.options, vec![option.to_string()], "{extra}");
+    }
+    // Without detection both fall back to the symmetric form.
+    let s = sim("[physics]\nshifting = false\nfree_surface = \"off\"").unwrap();
+    assert!(!s.plan().has_buffer(Buffer::FreeSurface));
 }
 
 #[test]

@@ -98,9 +98,10 @@ fn run_case(l: f64, dr: f64) -> f64 {
 }
 
 #[test]
-// Measured 2026-12-15, hybrid pressure gradient: 0.77 % (fitted 11.796 vs
-// 11.888 rad/s), 12 s. (With the symmetric form and the former wall
-// projector: 6.55 %.)
+// Measured 2026-12-17, wall-tangential pressure gradient: 0.70 % (fitted
+// 11.805 vs 11.888 rad/s), 19 s on a loaded machine. (2026-12-15, hybrid
+// form: 0.77 %; with the symmetric form and the former wall projector:
+// 6.55 %.)
 fn first_mode_frequency_coarse() {
     // 8 particles across the depth, a shorter tank (L = 0.2 m, 16 particles
     // long); 3 % (validation.md).

@@ -1,5 +1,6 @@
 //! Still tank (validation.md, solver, CI coarse): a half-full closed box at
-//! rest. Hybrid pressure gradient (the default), no shifting (see below).
+//! rest. Wall-tangential pressure gradient (the default), no shifting (see
+//! below).
 
 mod common;
 use common::*;
@@ -123,9 +124,15 @@ fn still_box(n: f64, periods: f64) -> Still {
 #[test]
 fn still_box_stays_hydrostatic() {
     // 12 across (8 is too coarse for 1 %: measured 1.16 % layer error,
-    // 1.21 % load error). Measured 2026-12-15: layer error 0.86 %, drift
-    // -0.14 dr, load error 0.86 %, KE ~2e-5 J, about 30 s.
-    let r = still_box(12.0, 10.0);
+    // 1.21 % load error with the hybrid form), 30 sqrt(H/g) = 3 s, long
+    // enough to see the start-up transient die: the kinetic energy peaks
+    // at 0.6-0.9 s (8e-5 J) and falls to 1.1e-5 J by 3 s. Measured
+    // 2026-12-17 with the wall-tangential form: layer error 0.90 %, drift
+    // -0.23 dr, load error 0.52 % (momentum balance 0.07 %), KE first
+    // quarter 5.4e-5 J, last 1.1e-5 J, 160-270 s. The hybrid form, the
+    // default before, reached 0.89 % / -0.24 dr / 1.11 % but its energy
+    // crept up (1.6e-5 -> 3.5e-5 J, docs/solver.md).
+    let r = still_box(12.0, 30.0);
     assert!(
         r.layer_err < 0.01,
         "interior pressure error {}",
@@ -141,25 +148,13 @@ fn still_box_stays_hydrostatic() {
     // Small: the kinetic energy stays below 1e-4 of M g H, i.e. velocities
     // below 1.4 % of sqrt(g H).
     assert!(r.ke_last < 1e-4 * r.mgh, "kinetic energy {}", r.ke_last);
+    // Decaying: the last quarter's mean below half the first quarter's
+    // (measured 0.21; the hybrid form gave 2.2).
+    assert!(
+        r.ke_last < 0.5 * r.ke_first,
+        "kinetic energy not decaying: first quarter {}, last {}",
+        r.ke_first,
+        r.ke_last
+    );
     assert_eq!(r.outside, 0);
-}
-
-#[test]
-// FAILS at present (measured 2026-12-15, 12 across, 30 sqrt(H/g) = 3 s):
-// the kinetic energy creeps up instead of decaying (1.6e-5 -> 3.5e-5 J,
-// still 5e-5 of M g H), the surface sinks by 0.24 dr and the penetration
-// guard acts on ~10 % of particle-steps: particles keep working their way
-// towards the walls, where the guard holds them at 0.3 dr. Pressure
-// (0.89 %) and load (1.11 %) stay near 1 %. 2026-12-17: the same with
-// half the time step, with alpha = 0.1 (lower, same growth) and with the
-// guard at 0.5 dr (faster growth); only the symmetric form decays (3.1e-5
-// -> 8.1e-6 J) but misses the 1 % load; docs/solver.md has the table.
-// Over 90 sqrt(H/g) the energy peaks at 1.0e-4 J (4-5 s) and falls back
-// to 2.5e-5 J; the drift stays at -0.23 dr.
-#[ignore = "fails: kinetic energy creeps up over long runs (see comment)"]
-fn still_box_kinetic_energy_decays() {
-    let r = still_box(12.0, 30.0);
-    assert!(r.ke_last < r.ke_first, "kinetic energy not decaying");
-    assert!(r.drift.abs() < 0.5 * r.dr, "surface drift {}", r.drift);
-    assert!(r.load_err < 0.01, "vertical load error {}", r.load_err);
 }

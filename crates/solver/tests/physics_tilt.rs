@@ -8,10 +8,11 @@ use common::*;
 use slosh_solver::Simulation;
 
 #[test]
-// Measured 2026-12-15 (8 across the depth, alpha 0.05, hybrid pressure
-// gradient): wall-pressure moment 0.16243 N m against 0.16148 analytic
-// (0.58 %; 0.20 % before the loads got their own wetness ramp); the
-// particles' own weight moment 0.16023. About 18 s.
+// Measured 2026-12-17 (8 across the depth, alpha 0.05, wall-tangential
+// pressure gradient): wall-pressure moment 0.16263 N m against 0.16148
+// analytic (0.71 %); the particles' own weight moment 0.16092. About 31 s
+// on a loaded machine. (2026-12-15, hybrid form: 0.58 %; 0.20 % before the
+// loads got their own wetness ramp.)
 // (Averaged over 0.2-0.4 s only, a third of a slosh period, the same run
 // read 3.5 %: the seeded staircase starts a slosh that must average out.)
 fn tilted_box_moment_matches_hydrostatics() {

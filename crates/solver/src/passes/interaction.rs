@@ -5,9 +5,13 @@
 //!   / (rho_i gamma_i) + mu K sum_j pi_ij gradW V_j / (rho_i gamma_i)`
 //!   (+ no-slip wall shear `2 mu (u_b - u_i)_t / (rho_i max(d, dr)) W s_b / gamma_i`,
 //!   + surface tension).
+//! - wall-tangential form (`pressure_gradient = "wall_tangential"`, the
+//!   default; away from the free surface): the symmetric bracket less
+//!   `2 p_i (E_i . n) n`, with `E_i = sum_j gradW V_j + sum_b W n_b s_b` and
+//!   `n` the unit `sum_b W n_b s_b` (nothing removed where no wall is in
+//!   reach).
 //! - difference form (`pressure_gradient = "hybrid"`, away from the free
-//!   surface): the bracket loses `2 p_i E_i`, with
-//!   `E_i = sum_j gradW V_j + sum_b W n_b s_b`, and becomes
+//!   surface): the bracket loses all of `2 p_i E_i` and becomes
 //!   `sum_j (p_j - p_i) gradW V_j + sum_b (p_b - p_i) W n_b s_b`.
 //! - shifting (Sun et al. 2019), completed at walls by `+ sum_b W n_b s_b`,
 //!   zero on the free surface, tangential within `2h` of it, capped at
@@ -18,20 +22,27 @@
 //!   colour gradient `c_i = sum_j gradW V_j + sum_b W n_b s_b` as the surface
 //!   delta.
 //!
-//! Why the difference form next to walls: `E_i` vanishes in the continuum
+//! Why not the symmetric form next to walls: `E_i` vanishes in the continuum
 //! but not on a lattice cut by a wall (for a particle `dr/2` from a flat
 //! wall, `h = 2 dr`, the fluid sum exceeds the wall integral by 2.8 %,
-//! `E_i = 0.0095 / dr` into the fluid), and the symmetric form turns it
-//! into `2 p_i E_i / rho_i`, an acceleration towards the wall that grows
-//! with the hydrostatic pressure: `0.15 g` at the bottom of a tank 8 dr
-//! deep, and more at finer resolution. The free surface keeps the
-//! symmetric form, whose `2 p_i E_i` there is what holds it at `p = 0`
-//! (the difference form there too blew the still box up within 54 to 325
-//! steps; docs/solver.md).
+//! `E_i = 0.0095 / dr` into the fluid, along the wall normal), and the
+//! symmetric form turns it into `2 p_i E_i / rho_i`, an acceleration towards
+//! the wall that grows with the hydrostatic pressure: `0.15 g` at the bottom
+//! of a tank 8 dr deep, and more at finer resolution. Why not the
+//! difference form: its pair forces are not antisymmetric and it has no
+//! `2 p_i E_i` to even out the spacing, so the still box gains kinetic
+//! energy over seconds. The wall-tangential form drops only the part of
+//! `E_i` the wall truncation makes and keeps the rest, and the still box's
+//! energy decays (docs/solver.md). The free surface keeps the symmetric
+//! form, whose `2 p_i E_i` there is what holds it at `p = 0` (the
+//! difference form there too blew the still box up within 54 to 325 steps;
+//! dropping the wall-normal part there too cost the still box 1.7 % of its
+//! load).
 
 use super::{Env, FluidView, FrameAcc, Sym, V3};
 use crate::params::VISCOUS_K;
 use rayon::prelude::*;
+use slosh_case::scene::PressureGradient;
 
 /// Scheme constants of the pass.
 #[derive(Debug, Clone, Copy)]
@@ -50,8 +61,8 @@ pub struct Consts {
     pub shift_cap: f32,
     /// Surface tension coefficient.
     pub sigma: f32,
-    /// Difference form of the pressure gradient away from the free surface.
-    pub difference_pressure: bool,
+    /// Form of the pressure gradient (away from the free surface).
+    pub pressure_gradient: PressureGradient,
 }
 
 /// Optional per-particle inputs.
@@ -183,10 +194,19 @@ pub fn particle(
         }
     });
     let at_surface = has_fs && (inp.free_surface[i] != 0 || near_surface);
-    if c.difference_pressure && !at_surface {
+    if !at_surface && c.pressure_gradient != PressureGradient::Symmetric {
         let wg = inp.wall_gradient[i];
         let e = [col[0] + wg[0], col[1] + wg[1], col[2] + wg[2]];
-        super::axpy(&mut accp, -2.0 * p_i, e);
+        if c.pressure_gradient == PressureGradient::Hybrid {
+            super::axpy(&mut accp, -2.0 * p_i, e);
+        } else {
+            // Drop `2 p_i (E_i . n) n`, `n = wg / |wg|`, where a wall is in
+            // reach; the bulk keeps the symmetric form.
+            let wg2 = super::dot(wg, wg);
+            if wg2 > 0.0 {
+                super::axpy(&mut accp, -2.0 * p_i * super::dot(e, wg) / wg2, wg);
+            }
+        }
     }
     let inv_rg = 1.0 / (rho_i * inp.gamma[i]);
     let g = fr.at(xi, ui);
