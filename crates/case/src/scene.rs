@@ -346,6 +346,10 @@ pub enum Diffusion {
     Full,
     /// Molteni-Colagrossi form (no renormalised gradient).
     Simple,
+    /// The simple form less the hydrostatic density difference
+    /// `rho0 g_frame . (r_j - r_i) / c0^2` (Fourtakas et al. 2019): exact
+    /// for the hydrostatic state, with no renormalised gradient.
+    Hydrostatic,
     /// No diffusive term.
     None,
 }

@@ -129,8 +129,13 @@ fn every_enum_value_is_documented() {
         .map(|v| serde_json::to_value(v).unwrap()),
     );
     values.extend(
-        [Diffusion::Full, Diffusion::Simple, Diffusion::None]
-            .map(|v| serde_json::to_value(v).unwrap()),
+        [
+            Diffusion::Full,
+            Diffusion::Simple,
+            Diffusion::Hydrostatic,
+            Diffusion::None,
+        ]
+        .map(|v| serde_json::to_value(v).unwrap()),
     );
     values.extend([WallSlip::FreeSlip, WallSlip::NoSlip].map(|v| serde_json::to_value(v).unwrap()));
     values

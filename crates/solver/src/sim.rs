@@ -482,7 +482,13 @@ impl Simulation {
                 (p.delta * p.h * p.c0) as f32
             },
             full_diffusion: p.diffusion == Diffusion::Full,
+            hydrostatic_scale: if p.diffusion == Diffusion::Hydrostatic {
+                (p.rho0 / (p.c0 * p.c0)) as f32
+            } else {
+                0.0
+            },
         };
+        let fr = self.last_frame_acc();
         passes::continuity::run(
             &env,
             &c,
@@ -490,6 +496,7 @@ impl Simulation {
             &self.gamma,
             &self.wet,
             &self.grad_rho,
+            &fr,
             &mut self.drho,
         );
     }

@@ -225,10 +225,13 @@ fn seeded_cylinder_settles_at_rest() {
 }
 
 #[test]
-// Measured 2026-12-17 (4.0 s, 396 s wall): KE by tenths of the run
-// 1.14e-2, 4.7e-3, 4.8e-3, 6.5e-3, 4.8e-3, 3.1e-3, 3.0e-3, 3.5e-3, 3.3e-3,
-// 3.5e-3 J (m g dr = 8.65 J); wall-pressure load 0.41 %, momentum balance
-// 0.23 %, layer error 0.29 %, top-layer drift -0.35 dr.
+// Measured 2026-12-17 (4.0 s, wall-tangential form, 698 s wall on a loaded
+// machine): KE by tenths of the run 1.38e-2, 5.9e-3, 6.0e-3, 7.0e-3,
+// 5.0e-3, 3.2e-3, 3.8e-3, 3.8e-3, 4.1e-3, 4.3e-3 J (m g dr = 8.65 J);
+// wall-pressure load 0.21 %, momentum balance 0.13 %, layer error 0.75 %,
+// top-layer drift -0.32 dr, guard on 6.8 % of particle-steps. (Hybrid
+// form, 396 s: KE 1.14e-2 -> 3.5e-3 J, load 0.41 %, layer 0.29 %, drift
+// -0.35 dr.)
 #[ignore = "about 400 s; the 1.34 s run covers CI"]
 fn seeded_cylinder_kinetic_energy_decays() {
     // 30 sqrt(H/g), as the still box test.

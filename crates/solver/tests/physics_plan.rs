@@ -68,11 +68,19 @@ fn default_scheme_plans_every_term() {
         assert!(n >= s.n_particles(), "{b:?} allocated {n}");
     }
     // Full diffusion without shifting or outputs, symmetric pressure
-    // gradient: L and G, no detection.
-    let s = sim("[physics]\nshifting = false\npressure_gradient = \"symmetric\"").unwrap();
+    // gradient: L and G, no detection; the hydrostatic form needs no G.
+    let s =
+        sim("[physics]\ndiffusion = \"full\"\nshifting = false\npressure_gradient = \"symmetric\"")
+            .unwrap();
     assert!(s.plan().has_buffer(Buffer::Renormalisation));
     assert!(s.plan().has_buffer(Buffer::DensityGradient));
     assert!(!s.plan().has_buffer(Buffer::FreeSurface));
+    let s = sim(
+        "[physics]\ndiffusion = \"hydrostatic\"\nshifting = false\npressure_gradient = \"symmetric\"",
+    )
+    .unwrap();
+    assert!(!s.plan().has_buffer(Buffer::DensityGradient));
+    assert!(!s.plan().has_pass(PassKind::Gradients));
     assert!(!s.plan().has_buffer(Buffer::Normal));
     // The default (wall-tangential) and the hybrid pressure gradients need
     // the free-surface flags, but not the normals (only shifting, surface

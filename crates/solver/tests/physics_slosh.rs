@@ -110,8 +110,9 @@ fn first_mode_frequency_coarse() {
 }
 
 #[test]
-// Measured 2026-12-15, hybrid pressure gradient: 1.67 % (fitted 9.106 vs
-// 8.956 rad/s), 21 s (symmetric form before: 1.97 %, 40 s).
+// Measured 2026-12-17, wall-tangential pressure gradient: 1.93 % (fitted
+// 9.128 vs 8.956 rad/s), 60 s on a loaded machine. (2026-12-15, hybrid
+// form: 1.67 %, 21 s; symmetric form before: 1.97 %, 40 s.)
 #[ignore = "about 21 s; the L = 0.2 m case covers CI"]
 fn first_mode_frequency() {
     // 8 particles across the depth, L = 0.3 m.

@@ -7,13 +7,15 @@
 //! ```
 //!
 //! `psi_ij . grad_i W_ij = 2 F [(rho_j - rho_i) - (G_i + G_j).r_ij / 2]`
-//! (full form) or without `G` (simple). No wall term for the diffusion (our
+//! (full form), without `G` (simple), or with `rho0 g_frame,i . r_ij / c0^2`
+//! in place of `(G_i + G_j).r_ij / 2` (hydrostatic, Fourtakas et al. 2019;
+//! `g_frame` taken at `r_i` with `u = 0`). No wall term for the diffusion (our
 //! choice: homogeneous Neumann for the non-hydrostatic part; the full form
 //! subtracts the linear part, so the truncated sum stays consistent). Wall
 //! elements are weighted by their wetness. Run with the half-step velocity
 //! of the leapfrog (see `integrate`).
 
-use super::{Env, FluidView, V3};
+use super::{Env, FluidView, FrameAcc, V3};
 use rayon::prelude::*;
 
 /// Constants of the pass.
@@ -23,6 +25,8 @@ pub struct Consts {
     pub delta_h_c0: f32,
     /// Full (renormalised) δ form.
     pub full_diffusion: bool,
+    /// `rho0 / c0^2` for the hydrostatic form (0 otherwise).
+    pub hydrostatic_scale: f32,
 }
 
 /// One particle.
@@ -34,9 +38,17 @@ pub fn particle(
     gamma: &[f32],
     wet: &[f32],
     grad_rho: &[V3],
+    fr: &FrameAcc,
     i: usize,
 ) -> f32 {
     let xi = f.pos[i];
+    // `rho0 g_frame / c0^2`: the hydrostatic density gradient (zero unless
+    // the hydrostatic form is on).
+    let gh = if c.hydrostatic_scale > 0.0 {
+        super::scale(c.hydrostatic_scale, fr.at(xi, [0.0; 3]))
+    } else {
+        [0.0; 3]
+    };
     let ui = f.vel[i];
     let drho_i = f.rho[i];
     let gi = if c.full_diffusion {
@@ -55,7 +67,7 @@ pub fn particle(
             }
             let fv = env.k.f(r2.sqrt()) * f.mass[j] / (env.rho0 + f.rho[j]);
             div += super::dot(super::sub(f.vel[j], ui), r) * fv;
-            let mut d = f.rho[j] - drho_i;
+            let mut d = f.rho[j] - drho_i - super::dot(gh, r);
             if c.full_diffusion {
                 let gj = grad_rho[j];
                 d -= 0.5
@@ -87,9 +99,10 @@ pub fn run(
     gamma: &[f32],
     wet: &[f32],
     grad_rho: &[V3],
+    fr: &FrameAcc,
     drho: &mut [f32],
 ) {
     drho.par_iter_mut()
         .enumerate()
-        .for_each(|(i, d)| *d = particle(env, c, f, gamma, wet, grad_rho, i));
+        .for_each(|(i, d)| *d = particle(env, c, f, gamma, wet, grad_rho, fr, i));
 }
