@@ -31,6 +31,7 @@ pub struct Consts {
 
 /// One particle.
 #[inline]
+#[allow(clippy::too_many_arguments)]
 pub fn particle(
     env: &Env,
     c: &Consts,
