@@ -896,6 +896,15 @@ impl Simulation {
     pub fn has_pass(&self, kind: PassKind) -> bool {
         self.plan.has_pass(kind)
     }
+
+    /// Rate of change of the density, `drho/dt` (kg/m^3/s), at the current
+    /// state under `frame`, in the case file's order (a diagnostic: the
+    /// state does not move).
+    pub fn density_rate(&mut self, frame: &FrameState) -> Vec<f32> {
+        self.evaluate(frame);
+        self.continuity();
+        self.to_case_order(&self.drho)
+    }
 }
 
 fn moment_of(c: V3, o: [f64; 3], f: [f64; 3]) -> [f64; 3] {
