@@ -75,13 +75,13 @@ fn default_scheme_plans_every_term() {
     assert!(s.plan().has_buffer(Buffer::Renormalisation));
     assert!(s.plan().has_buffer(Buffer::DensityGradient));
     assert!(!s.plan().has_buffer(Buffer::FreeSurface));
+    assert!(!s.plan().has_buffer(Buffer::Normal));
     let s = sim(
         "[physics]\ndiffusion = \"hydrostatic\"\nshifting = false\npressure_gradient = \"symmetric\"",
     )
     .unwrap();
     assert!(!s.plan().has_buffer(Buffer::DensityGradient));
     assert!(!s.plan().has_pass(PassKind::Gradients));
-    assert!(!s.plan().has_buffer(Buffer::Normal));
     // The default (wall-tangential) and the hybrid pressure gradients need
     // the free-surface flags, but not the normals (only shifting, surface
     // tension or an output use them), and the interaction pass says which

@@ -68,11 +68,13 @@ pub fn particle(
             }
             let fv = env.k.f(r2.sqrt()) * f.mass[j] / (env.rho0 + f.rho[j]);
             div += super::dot(super::sub(f.vel[j], ui), r) * fv;
-            let mut d = f.rho[j] - drho_i - super::dot(gh, r);
+            let mut d = f.rho[j] - drho_i;
             if c.full_diffusion {
                 let gj = grad_rho[j];
                 d -= 0.5
                     * ((gi[0] + gj[0]) * r[0] + (gi[1] + gj[1]) * r[1] + (gi[2] + gj[2]) * r[2]);
+            } else if c.hydrostatic_scale > 0.0 {
+                d -= super::dot(gh, r);
             }
             dif += 2.0 * d * fv;
         }
