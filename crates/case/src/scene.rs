@@ -429,6 +429,11 @@ pub struct Physics {
     /// Remove the approaching normal velocity of particles about to cross a wall.
     #[serde(default = "yes")]
     pub penetration_guard: bool,
+    /// Experiment switch: particles keep their positions (velocities and
+    /// densities still evolve), for studying the scheme's acoustics on a
+    /// fixed particle arrangement.
+    #[serde(default)]
+    pub freeze_positions: bool,
 }
 
 fn default_delta() -> f64 {
@@ -449,6 +454,7 @@ impl Default for Physics {
             pressure_gradient: PressureGradient::WallTangential,
             wall: WallSlip::FreeSlip,
             penetration_guard: true,
+            freeze_positions: false,
         }
     }
 }
@@ -549,6 +555,10 @@ pub struct Output {
     /// Kinetic and potential energy of the fluid.
     #[serde(default = "yes")]
     pub energies: bool,
+    /// Energy audit: the internal energy and the cumulative work of each
+    /// term of the scheme, in the time series.
+    #[serde(default)]
+    pub energy_audit: bool,
     /// Low-pass cut-off of the filtered moment series (Hz).
     #[serde(default = "default_cutoff")]
     pub filter_cutoff: f64,
@@ -578,6 +588,7 @@ impl Default for Output {
             fields: default_fields(),
             loads: true,
             energies: true,
+            energy_audit: false,
             filter_cutoff: default_cutoff(),
             checkpoint_interval: default_checkpoint(),
         }

@@ -67,9 +67,24 @@ pub fn kick(dt: f64, vel: &mut [V3], acc: &[V3]) {
     });
 }
 
-/// Drift: `r_{n+1} = r_n + dt (u_{n+1/2} + s_n)`, `rho_{n+1} = rho_n + dt D`.
-pub fn drift(dt: f64, pos: &mut [V3], rho: &mut [f32], vel: &[V3], shift: &[V3], drho: &[f32]) {
+/// Drift: `r_{n+1} = r_n + dt (u_{n+1/2} + s_n)` (unless `move_particles`
+/// is false: frozen positions), `rho_{n+1} = rho_n + dt D`.
+pub fn drift(
+    dt: f64,
+    pos: &mut [V3],
+    rho: &mut [f32],
+    vel: &[V3],
+    shift: &[V3],
+    drho: &[f32],
+    move_particles: bool,
+) {
     let dt = dt as f32;
+    if !move_particles {
+        rho.par_iter_mut()
+            .zip(drho.par_iter())
+            .for_each(|(r, d)| *r += dt * d);
+        return;
+    }
     let has_s = !shift.is_empty();
     (pos, rho)
         .into_par_iter()

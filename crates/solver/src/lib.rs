@@ -2,6 +2,7 @@
 //! backend (CPU through rayon here) in the tank's frame.
 pub mod types;
 pub use types::*;
+pub mod audit;
 pub mod checkpoint;
 pub mod filter;
 pub mod integrate;

@@ -72,18 +72,43 @@ pub fn fmt_num(v: f64) -> String {
     }
 }
 
-/// Header of `timeseries.csv` for the given output switches.
-pub fn timeseries_header(loads: bool, energies: bool) -> Vec<&'static str> {
+/// Which optional column groups `timeseries.csv` has.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Columns {
+    /// Loads (`output.loads`).
+    pub loads: bool,
+    /// Energies (`output.energies`).
+    pub energies: bool,
+    /// Energy audit (`output.energy_audit`).
+    pub audit: bool,
+}
+
+impl Columns {
+    /// The groups a scene's output section asks for.
+    pub fn of(o: &slosh_case::scene::Output) -> Columns {
+        Columns {
+            loads: o.loads,
+            energies: o.energies,
+            audit: o.energy_audit,
+        }
+    }
+}
+
+/// Header of `timeseries.csv` for the given column groups.
+pub fn timeseries_header(cols: Columns) -> Vec<&'static str> {
     let mut h = vec!["t", "angle_deg"];
-    if loads {
+    if cols.loads {
         h.extend([
             "Fx", "Fy", "Fz", "Mx", "My", "Mz", "Fx_world", "Fy_world", "Fz_world", "Mx_world",
             "My_world", "Mz_world", "Fx_fluid", "Fy_fluid", "Fz_fluid", "Mx_fluid", "My_fluid",
             "Mz_fluid",
         ]);
     }
-    if energies {
+    if cols.energies {
         h.extend(["Ekin", "Epot"]);
+    }
+    if cols.audit {
+        h.extend(crate::audit::COLUMNS);
     }
     h.extend([
         "dt",
@@ -111,6 +136,8 @@ pub struct TimeSeriesRow {
     pub fluid_loads: Option<Loads>,
     /// Energies, when the output is on.
     pub energies: Option<Energies>,
+    /// Energy audit, when the output is on.
+    pub audit: Option<crate::audit::EnergyAudit>,
     /// Last time step (s).
     pub dt: f64,
     /// Largest particle speed (m/s).
@@ -129,9 +156,9 @@ fn rotate(r: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
 
 impl TimeSeriesRow {
     /// The row's cells as text, in [`timeseries_header`] order.
-    fn cells(&self, loads: bool, energies: bool) -> Vec<String> {
+    fn cells(&self, cols: Columns) -> Vec<String> {
         let mut c = vec![fmt_num(self.t), fmt_num(self.angle.to_degrees())];
-        if loads {
+        if cols.loads {
             let l = self.loads.unwrap_or_default();
             let fw = rotate(&self.rotation, l.force);
             let mw = rotate(&self.rotation, l.moment);
@@ -148,10 +175,14 @@ impl TimeSeriesRow {
                 c.push(fmt_num(*v));
             }
         }
-        if energies {
+        if cols.energies {
             let e = self.energies.unwrap_or_default();
             c.push(fmt_num(e.kinetic));
             c.push(fmt_num(e.potential));
+        }
+        if cols.audit {
+            let a = self.audit.unwrap_or_default();
+            c.extend(a.values().iter().map(|v| fmt_num(*v)));
         }
         c.push(fmt_num(self.dt));
         c.push(fmt_num(self.u_max));
@@ -168,27 +199,21 @@ impl TimeSeriesRow {
 pub struct TimeSeriesWriter {
     path: PathBuf,
     file: BufWriter<File>,
-    loads: bool,
-    energies: bool,
+    cols: Columns,
     rows: u64,
 }
 
 impl TimeSeriesWriter {
     /// Create (or replace) the file and write the header.
-    pub fn create(
-        path: &Path,
-        loads: bool,
-        energies: bool,
-    ) -> Result<TimeSeriesWriter, SolverError> {
+    pub fn create(path: &Path, cols: Columns) -> Result<TimeSeriesWriter, SolverError> {
         let file = File::create(path).map_err(|e| io_err(path, e))?;
         let mut w = TimeSeriesWriter {
             path: path.to_path_buf(),
             file: BufWriter::new(file),
-            loads,
-            energies,
+            cols,
             rows: 0,
         };
-        let header = timeseries_header(loads, energies).join(",");
+        let header = timeseries_header(cols).join(",");
         writeln!(w.file, "{header}").map_err(|e| io_err(path, e))?;
         w.file.flush().map_err(|e| io_err(path, e))?;
         Ok(w)
@@ -199,12 +224,11 @@ impl TimeSeriesWriter {
     /// checkpoint being resumed).
     pub fn resume(
         path: &Path,
-        loads: bool,
-        energies: bool,
+        cols: Columns,
         keep_rows: u64,
     ) -> Result<TimeSeriesWriter, SolverError> {
         let text = std::fs::read_to_string(path).map_err(|e| io_err(path, e))?;
-        let header = timeseries_header(loads, energies).join(",");
+        let header = timeseries_header(cols).join(",");
         let mut lines = text.split_inclusive('\n');
         match lines.next() {
             Some(h) if h.trim_end() == header => {}
@@ -245,15 +269,14 @@ impl TimeSeriesWriter {
         Ok(TimeSeriesWriter {
             path: path.to_path_buf(),
             file: BufWriter::new(file),
-            loads,
-            energies,
+            cols,
             rows: n,
         })
     }
 
     /// Append a row and flush it.
     pub fn write_row(&mut self, row: &TimeSeriesRow) -> Result<(), SolverError> {
-        let line = row.cells(self.loads, self.energies).join(",");
+        let line = row.cells(self.cols).join(",");
         writeln!(self.file, "{line}").map_err(|e| io_err(&self.path, e))?;
         self.file.flush().map_err(|e| io_err(&self.path, e))?;
         self.rows += 1;

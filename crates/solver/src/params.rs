@@ -51,6 +51,10 @@ pub struct Params {
     pub wall: WallSlip,
     /// Penetration guard on.
     pub penetration_guard: bool,
+    /// Particles keep their positions (an experiment switch).
+    pub freeze_positions: bool,
+    /// Energy audit on (per-term work in the time series).
+    pub energy_audit: bool,
     /// Largest `|rho - rho0| / rho0`.
     pub max_density_deviation: f64,
     /// Smallest time step (s).
@@ -165,6 +169,8 @@ impl Params {
             sigma,
             wall: ph.wall,
             penetration_guard: ph.penetration_guard,
+            freeze_positions: ph.freeze_positions,
+            energy_audit: s.output.energy_audit,
             max_density_deviation: positive(
                 "scene.guards.max_density_deviation",
                 s.guards.max_density_deviation,

@@ -36,9 +36,9 @@
 use crate::checkpoint::{read_checkpoint, write_checkpoint, DriverState, CHECKPOINT};
 use crate::motion::MotionLaw;
 use crate::output::{
-    io_err, write_filtered, write_snapshot_vtu, MomentScale, OutputPaths, RunReport, RunStatus,
-    SnapshotField, SnapshotWriter, TimeSeriesRow, TimeSeriesWriter, FAILED_STATE, RUN_JSON,
-    SNAPSHOTS_DIR, SNAPSHOTS_PVD, TIMESERIES, TIMESERIES_FILTERED,
+    io_err, write_filtered, write_snapshot_vtu, Columns, MomentScale, OutputPaths, RunReport,
+    RunStatus, SnapshotField, SnapshotWriter, TimeSeriesRow, TimeSeriesWriter, FAILED_STATE,
+    RUN_JSON, SNAPSHOTS_DIR, SNAPSHOTS_PVD, TIMESERIES, TIMESERIES_FILTERED,
 };
 use crate::progress::{Progress, ProgressMode};
 use crate::sim::Simulation;
@@ -213,8 +213,7 @@ struct Driver<'a> {
     report: RunReport,
     ts_interval: f64,
     snap_interval: Option<f64>,
-    loads: bool,
-    energies: bool,
+    cols: Columns,
     session_start: Instant,
     wall_before: f64,
     loop_wall: f64,
@@ -255,9 +254,10 @@ impl Driver<'_> {
             t,
             angle: frame.angle,
             rotation: frame.rotation,
-            loads: self.loads.then(|| self.sim.loads()),
-            fluid_loads: self.loads.then(|| self.sim.momentum_loads()),
-            energies: self.energies.then(|| self.sim.energies(&frame)),
+            loads: self.cols.loads.then(|| self.sim.loads()),
+            fluid_loads: self.cols.loads.then(|| self.sim.momentum_loads()),
+            energies: self.cols.energies.then(|| self.sim.energies(&frame)),
+            audit: self.sim.energy_audit(),
             dt: info.map_or(0.0, |i| i.dt),
             u_max,
             counters: self.sim.counters(),
@@ -411,7 +411,7 @@ pub fn run_case(case: &Case, case_dir: &Path, opts: &RunOptions) -> Result<RunRe
     let scene_text = scene
         .to_toml_string()
         .map_err(|e| io_err(&out.join(SCENE_COPY), e))?;
-    let (loads, energies) = (scene.output.loads, scene.output.energies);
+    let cols = Columns::of(&scene.output);
 
     prepare_dir(&out, opts)?;
     let scene_path = out.join(SCENE_COPY);
@@ -426,13 +426,13 @@ pub fn run_case(case: &Case, case_dir: &Path, opts: &RunOptions) -> Result<RunRe
         let (ck, mut state) = read_checkpoint(&out.join(CHECKPOINT))?;
         let sim = Simulation::from_checkpoint(case, &ck)?;
         state.resumed += 1;
-        let ts = TimeSeriesWriter::resume(&out.join(TIMESERIES), loads, energies, state.rows)?;
+        let ts = TimeSeriesWriter::resume(&out.join(TIMESERIES), cols, state.rows)?;
         (sim, state, ts)
     } else {
         slosh_case::fsutil::write_atomic(&scene_path, scene_text.as_bytes())
             .map_err(|e| io_err(&scene_path, e))?;
         let sim = Simulation::new(case)?;
-        let ts = TimeSeriesWriter::create(&out.join(TIMESERIES), loads, energies)?;
+        let ts = TimeSeriesWriter::create(&out.join(TIMESERIES), cols)?;
         (sim, DriverState::default(), ts)
     };
     let snaps = match snap_interval {
@@ -468,7 +468,9 @@ pub fn run_case(case: &Case, case_dir: &Path, opts: &RunOptions) -> Result<RunRe
         particle_steps_per_s: 0.0,
         counters: sim.counters(),
         plan,
-        moment_scale: loads.then(|| MomentScale::new(m_fluid, length, length_is)),
+        moment_scale: cols
+            .loads
+            .then(|| MomentScale::new(m_fluid, length, length_is)),
         moments: None,
         outputs: OutputPaths {
             scene: SCENE_COPY.into(),
@@ -496,8 +498,7 @@ pub fn run_case(case: &Case, case_dir: &Path, opts: &RunOptions) -> Result<RunRe
         report,
         ts_interval,
         snap_interval,
-        loads,
-        energies,
+        cols,
         session_start: Instant::now(),
         wall_before,
         loop_wall: 0.0,

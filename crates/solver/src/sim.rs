@@ -1,6 +1,7 @@
 //! The simulation: state in cell-sorted structure-of-arrays order, the
 //! buffers the plan asks for, and one step of the scheme.
 
+use crate::audit::{self, AccTerms, EnergyAudit, RateTerms};
 use crate::integrate;
 use crate::kernel::Kernel;
 use crate::neighbours::{permute, CellSort, Grid};
@@ -80,6 +81,14 @@ pub struct Simulation {
     p_wall: Vec<f32>,
     wet: Vec<f32>,
     backup: Backup,
+    // Energy audit: per-particle term rates of the last evaluation and the
+    // cumulative work (empty and unused when the audit is off).
+    audit_acc: Vec<AccTerms>,
+    audit_rate: Vec<RateTerms>,
+    audit: EnergyAudit,
+    // Frozen positions: the accelerations of the first evaluation.
+    frozen_acc: Vec<V3>,
+    frozen_audit: Vec<AccTerms>,
     scratch3: Vec<V3>,
     scratch1: Vec<f32>,
     scratch_u: Vec<u32>,
@@ -194,6 +203,11 @@ impl Simulation {
             p_wall: vec![0.0; m],
             wet: vec![1.0; m],
             backup: Backup::default(),
+            audit_acc: alloc(params.energy_audit, n, [[0.0; 3]; audit::N_ACC]),
+            audit_rate: alloc(params.energy_audit, n, [0.0; audit::N_RATE]),
+            audit: EnergyAudit::default(),
+            frozen_acc: Vec::new(),
+            frozen_audit: Vec::new(),
             scratch3: Vec::with_capacity(n),
             scratch1: Vec::with_capacity(n),
             scratch_u: Vec::with_capacity(n),
@@ -462,6 +476,7 @@ impl Simulation {
             acc: &mut self.acc,
             shift: &mut self.shift,
             neighbours: &mut self.neighbours,
+            audit: &mut self.audit_acc,
         };
         let (pairs, capped) = passes::interaction::run(&env, &consts, &view, &inputs, &fr, out);
         self.times.interaction += t4.elapsed().as_secs_f64();
@@ -498,6 +513,7 @@ impl Simulation {
             &self.grad_rho,
             &fr,
             &mut self.drho,
+            &mut self.audit_rate,
         );
     }
 
@@ -505,6 +521,9 @@ impl Simulation {
     /// kinematics. On a guard trip the state is left at the last good step.
     pub fn step(&mut self, frame: &dyn Fn(f64) -> FrameState) -> Result<StepInfo, SolverError> {
         let pairs_pass = self.evaluate(&frame(self.t));
+        if self.params.freeze_positions {
+            self.subtract_frozen_reference();
+        }
         let pairs = pairs_pass + pairs_pass / self.fluid_passes;
         let u_max = integrate::max_norm(&self.vel);
         let a_max = integrate::max_norm(&self.acc);
@@ -537,10 +556,17 @@ impl Simulation {
             );
             self.counters.penetration += fired;
         }
+        if self.params.energy_audit {
+            self.audit_kick(dt);
+        }
         let t2 = Instant::now();
         self.continuity();
         let t3 = Instant::now();
         self.times.continuity += (t3 - t2).as_secs_f64();
+        if self.params.energy_audit {
+            self.audit_continuity(dt);
+        }
+        let frozen = self.params.freeze_positions;
         integrate::drift(
             dt,
             &mut self.pos,
@@ -548,6 +574,7 @@ impl Simulation {
             &self.vel,
             &self.shift,
             &self.drho,
+            !frozen,
         );
         let t4 = Instant::now();
         self.times.integrate += (t4 - t3 + (t2 - t1)).as_secs_f64();
@@ -577,6 +604,85 @@ impl Simulation {
             t: self.t,
             pairs,
             u_max: integrate::max_norm(&self.vel),
+        })
+    }
+
+    /// With frozen positions the seeded state is in general not at rest
+    /// (its accelerations do not vanish exactly), and the frozen particles
+    /// could never relax it: the accelerations are taken relative to those
+    /// of the first evaluation, so that state is steady and the run shows
+    /// how disturbances of it (seeded by the density rates of the first
+    /// state) evolve on the fixed arrangement.
+    fn subtract_frozen_reference(&mut self) {
+        if self.frozen_acc.is_empty() {
+            self.frozen_acc = self.acc.clone();
+            self.frozen_audit = self.audit_acc.clone();
+        }
+        for (a, a0) in self.acc.iter_mut().zip(&self.frozen_acc) {
+            for k in 0..3 {
+                a[k] -= a0[k];
+            }
+        }
+        for (t, t0) in self.audit_acc.iter_mut().zip(&self.frozen_audit) {
+            for (v, v0) in t.iter_mut().zip(t0) {
+                for k in 0..3 {
+                    v[k] -= v0[k];
+                }
+            }
+        }
+    }
+
+    /// Audit of the kick and the guard (the backup holds `u_{n-1/2}`).
+    fn audit_kick(&mut self, dt: f64) {
+        let b = &self.backup.vel;
+        let w = audit::kick_work(dt, &self.mass, b, &self.acc, &self.audit_acc);
+        for (a, x) in self.audit.momentum.iter_mut().zip(w) {
+            *a += x;
+        }
+        self.audit.guard += audit::guard_work(dt, &self.mass, b, &self.acc, &self.vel);
+        if !self.shift.is_empty() && !self.params.freeze_positions {
+            let fr = self.last_frame_acc();
+            let pos = &self.pos;
+            let sh = &self.shift;
+            let m = &self.mass;
+            self.audit.shifting_drift -= dt
+                * (0..pos.len())
+                    .into_par_iter()
+                    .map(|i| {
+                        let g = fr.at(pos[i], [0.0; 3]);
+                        m[i] as f64 * passes::dot(g, sh[i]) as f64
+                    })
+                    .sum::<f64>();
+        }
+    }
+
+    /// Audit of the continuity rates of this step.
+    fn audit_continuity(&mut self, dt: f64) {
+        let w = audit::continuity_work(
+            dt,
+            &self.mass,
+            &self.rho,
+            &self.drho,
+            &self.audit_rate,
+            self.eos(),
+        );
+        for (a, x) in self.audit.continuity.iter_mut().zip(w) {
+            *a += x;
+        }
+    }
+
+    /// `(rho0, c0^2, p0)` in f64.
+    fn eos(&self) -> (f64, f64, f64) {
+        let p = &self.params;
+        (p.rho0, p.c0 * p.c0, p.p0)
+    }
+
+    /// The energy audit so far, with the internal energy of the current
+    /// state (`None` when `output.energy_audit` is off).
+    pub fn energy_audit(&self) -> Option<EnergyAudit> {
+        self.params.energy_audit.then(|| EnergyAudit {
+            internal: audit::internal_energy(&self.mass, &self.rho, self.eos()),
+            ..self.audit
         })
     }
 

@@ -3,8 +3,8 @@
 
 use slosh_solver::checkpoint::{read_checkpoint, write_checkpoint, DriverState};
 use slosh_solver::output::{
-    read_csv, timeseries_header, write_filtered, MomentScale, OutputPaths, RunReport, RunStatus,
-    TimeSeriesRow, TimeSeriesWriter,
+    read_csv, timeseries_header, write_filtered, Columns, MomentScale, OutputPaths, RunReport,
+    RunStatus, TimeSeriesRow, TimeSeriesWriter,
 };
 use slosh_solver::{Checkpoint, Energies, GuardCounters, GuardTrip, Loads};
 use std::f64::consts::PI;
@@ -31,6 +31,7 @@ fn row(t: f64, k: u64) -> TimeSeriesRow {
             kinetic: 0.1 + 0.2 * t,
             potential: -t / 3.0,
         }),
+        audit: None,
         dt: 1e-4 / 3.0,
         u_max: 0.7 * t,
         counters: GuardCounters {
@@ -43,11 +44,19 @@ fn row(t: f64, k: u64) -> TimeSeriesRow {
 
 #[test]
 fn header_follows_output_switches() {
-    let all = timeseries_header(true, true);
+    let all = timeseries_header(Columns {
+        loads: true,
+        energies: true,
+        audit: false,
+    });
     assert_eq!(all.len(), 2 + 18 + 2 + 5);
     assert_eq!(&all[..4], &["t", "angle_deg", "Fx", "Fy"]);
     assert!(all.contains(&"Mz_world") && all.contains(&"Mz_fluid") && all.contains(&"Ekin"));
-    let bare = timeseries_header(false, false);
+    let bare = timeseries_header(Columns {
+        loads: false,
+        energies: false,
+        audit: false,
+    });
     assert_eq!(
         bare,
         vec![
@@ -60,15 +69,33 @@ fn header_follows_output_switches() {
             "density_clamped"
         ]
     );
-    assert!(!timeseries_header(false, true).contains(&"Fx"));
-    assert!(!timeseries_header(true, false).contains(&"Epot"));
+    assert!(!timeseries_header(Columns {
+        loads: false,
+        energies: true,
+        audit: false
+    })
+    .contains(&"Fx"));
+    assert!(!timeseries_header(Columns {
+        loads: true,
+        energies: false,
+        audit: false
+    })
+    .contains(&"Epot"));
 }
 
 #[test]
 fn rows_round_trip_exactly_with_world_frame_loads() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("timeseries.csv");
-    let mut w = TimeSeriesWriter::create(&p, true, true).unwrap();
+    let mut w = TimeSeriesWriter::create(
+        &p,
+        Columns {
+            loads: true,
+            energies: true,
+            audit: false,
+        },
+    )
+    .unwrap();
     for k in 0..5 {
         w.write_row(&row(0.01 * k as f64 + 1.0 / 7.0, k)).unwrap();
     }
@@ -101,7 +128,15 @@ fn rows_round_trip_exactly_with_world_frame_loads() {
 fn resume_truncates_to_checkpoint_rows() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("ts.csv");
-    let mut w = TimeSeriesWriter::create(&p, false, true).unwrap();
+    let mut w = TimeSeriesWriter::create(
+        &p,
+        Columns {
+            loads: false,
+            energies: true,
+            audit: false,
+        },
+    )
+    .unwrap();
     for k in 0..6 {
         w.write_row(&row(k as f64, k)).unwrap();
     }
@@ -110,7 +145,16 @@ fn resume_truncates_to_checkpoint_rows() {
     let mut text = std::fs::read_to_string(&p).unwrap();
     text.push_str("6,0.6,1e-4");
     std::fs::write(&p, &text).unwrap();
-    let mut w = TimeSeriesWriter::resume(&p, false, true, 4).unwrap();
+    let mut w = TimeSeriesWriter::resume(
+        &p,
+        Columns {
+            loads: false,
+            energies: true,
+            audit: false,
+        },
+        4,
+    )
+    .unwrap();
     assert_eq!(w.rows(), 4);
     w.write_row(&row(9.0, 9)).unwrap();
     drop(w);
@@ -118,13 +162,29 @@ fn resume_truncates_to_checkpoint_rows() {
     let t: Vec<f64> = tab.column("t").unwrap();
     assert_eq!(t, vec![0.0, 1.0, 2.0, 3.0, 9.0]);
     // A different header is refused, naming line 1; too few rows is refused.
-    let e = TimeSeriesWriter::resume(&p, true, true, 2)
-        .unwrap_err()
-        .to_string();
+    let e = TimeSeriesWriter::resume(
+        &p,
+        Columns {
+            loads: true,
+            energies: true,
+            audit: false,
+        },
+        2,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("ts.csv") && e.contains("line 1"), "{e}");
-    let e = TimeSeriesWriter::resume(&p, false, true, 9)
-        .unwrap_err()
-        .to_string();
+    let e = TimeSeriesWriter::resume(
+        &p,
+        Columns {
+            loads: false,
+            energies: true,
+            audit: false,
+        },
+        9,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("expects 9 rows"), "{e}");
 }
 
@@ -132,7 +192,15 @@ fn resume_truncates_to_checkpoint_rows() {
 fn filtered_moments_and_amplitudes() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("timeseries.csv");
-    let mut w = TimeSeriesWriter::create(&p, true, false).unwrap();
+    let mut w = TimeSeriesWriter::create(
+        &p,
+        Columns {
+            loads: true,
+            energies: false,
+            audit: false,
+        },
+    )
+    .unwrap();
     let dt = 0.005;
     for k in 0..=4000 {
         let t = k as f64 * dt;
@@ -175,7 +243,15 @@ fn filtered_moments_and_amplitudes() {
     assert!((tab.rows[2000][i] - tab.rows[2000][j] / scale.scale).abs() < 1e-15);
     // Without load columns there is nothing to filter.
     let q = dir.path().join("noloads.csv");
-    let mut w = TimeSeriesWriter::create(&q, false, true).unwrap();
+    let mut w = TimeSeriesWriter::create(
+        &q,
+        Columns {
+            loads: false,
+            energies: true,
+            audit: false,
+        },
+    )
+    .unwrap();
     w.write_row(&row(0.0, 0)).unwrap();
     drop(w);
     assert!(write_filtered(&q, &out, 15.0, &scale, None)

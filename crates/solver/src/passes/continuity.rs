@@ -16,6 +16,7 @@
 //! of the leapfrog (see `integrate`).
 
 use super::{Env, FluidView, FrameAcc, V3};
+use crate::audit::{RateTerm, RateTerms};
 use rayon::prelude::*;
 
 /// Constants of the pass.
@@ -41,6 +42,7 @@ pub fn particle(
     grad_rho: &[V3],
     fr: &FrameAcc,
     i: usize,
+    audit: Option<&mut RateTerms>,
 ) -> f32 {
     let xi = f.pos[i];
     // `rho0 g_frame / c0^2`: the hydrostatic density gradient (zero unless
@@ -58,6 +60,7 @@ pub fn particle(
         [0.0; 3]
     };
     let mut div = 0f32;
+    let mut divw = 0f32;
     let mut dif = 0f32;
     env.grid.for_ranges(f.cell[i], f.start, |s, e| {
         for j in s..e {
@@ -87,10 +90,17 @@ pub fn particle(
             if r2 >= env.k.support2 {
                 continue;
             }
-            div -= super::dot(ui, w.normal[b]) * env.k.w(r2.sqrt()) * w.area[b] * wet[b];
+            divw -= super::dot(ui, w.normal[b]) * env.k.w(r2.sqrt()) * w.area[b] * wet[b];
         }
     });
-    (-(env.rho0 + drho_i) * div + c.delta_h_c0 * dif) / gamma[i]
+    let rho_i = env.rho0 + drho_i;
+    if let Some(t) = audit {
+        *t = [0.0; crate::audit::N_RATE];
+        t[RateTerm::CompressionFluid as usize] = -rho_i * div / gamma[i];
+        t[RateTerm::CompressionWall as usize] = -rho_i * divw / gamma[i];
+        t[RateTerm::Diffusion as usize] = c.delta_h_c0 * dif / gamma[i];
+    }
+    (-rho_i * (div + divw) + c.delta_h_c0 * dif) / gamma[i]
 }
 
 /// All particles.
@@ -104,8 +114,16 @@ pub fn run(
     grad_rho: &[V3],
     fr: &FrameAcc,
     drho: &mut [f32],
+    audit: &mut [RateTerms],
 ) {
-    drho.par_iter_mut()
-        .enumerate()
-        .for_each(|(i, d)| *d = particle(env, c, f, gamma, wet, grad_rho, fr, i));
+    if audit.is_empty() {
+        drho.par_iter_mut()
+            .enumerate()
+            .for_each(|(i, d)| *d = particle(env, c, f, gamma, wet, grad_rho, fr, i, None));
+    } else {
+        (drho, audit)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(i, (d, t))| *d = particle(env, c, f, gamma, wet, grad_rho, fr, i, Some(t)));
+    }
 }

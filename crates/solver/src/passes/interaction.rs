@@ -40,6 +40,7 @@
 //! load).
 
 use super::{Env, FluidView, FrameAcc, Sym, V3};
+use crate::audit::{AccTerm, AccTerms};
 use crate::params::VISCOUS_K;
 use rayon::prelude::*;
 use slosh_case::scene::PressureGradient;
@@ -106,6 +107,7 @@ pub fn particle(
     inp: &Inputs,
     fr: &FrameAcc,
     i: usize,
+    audit: Option<&mut AccTerms>,
 ) -> Rates {
     let xi = f.pos[i];
     let ui = f.vel[i];
@@ -118,6 +120,7 @@ pub fn particle(
     let st = c.sigma > 0.0;
     let h2_eps = 0.01 * env.k.h * env.k.h;
     let mut accp = [0f32; 3];
+    let mut accw = [0f32; 3];
     let mut vis = [0f32; 3];
     let mut sh = [0f32; 3];
     let mut col = [0f32; 3];
@@ -181,7 +184,7 @@ pub fn particle(
             }
             let n = w.normal[b];
             let ws = env.k.w(r2.sqrt()) * w.area[b] * inp.wet[b];
-            super::axpy(&mut accp, (p_i + inp.p_b[b]) * ws, n);
+            super::axpy(&mut accw, (p_i + inp.p_b[b]) * ws, n);
             if c.shifting {
                 super::axpy(&mut sh, ws, n);
             }
@@ -194,32 +197,46 @@ pub fn particle(
         }
     });
     let at_surface = has_fs && (inp.free_surface[i] != 0 || near_surface);
+    let mut corr = [0f32; 3];
     if !at_surface && c.pressure_gradient != PressureGradient::Symmetric {
         let wg = inp.wall_gradient[i];
         let e = [col[0] + wg[0], col[1] + wg[1], col[2] + wg[2]];
         if c.pressure_gradient == PressureGradient::Hybrid {
-            super::axpy(&mut accp, -2.0 * p_i, e);
+            super::axpy(&mut corr, -2.0 * p_i, e);
         } else {
             // Drop `2 p_i (E_i . n) n`, `n = wg / |wg|`, where a wall is in
             // reach; the bulk keeps the symmetric form.
             let wg2 = super::dot(wg, wg);
             if wg2 > 0.0 {
-                super::axpy(&mut accp, -2.0 * p_i * super::dot(e, wg) / wg2, wg);
+                super::axpy(&mut corr, -2.0 * p_i * super::dot(e, wg) / wg2, wg);
             }
         }
     }
     let inv_rg = 1.0 / (rho_i * inp.gamma[i]);
     let g = fr.at(xi, ui);
-    let grad_p = super::scale(inv_rg, accp);
     let mut acc = [0f32; 3];
     for k in 0..3 {
-        acc[k] = g[k] - grad_p[k] + (c.mu_k * vis[k] + wall_shear[k]) * inv_rg;
+        acc[k] = g[k] - (accp[k] + accw[k] + corr[k]) * inv_rg
+            + (c.mu_k * vis[k] + wall_shear[k]) * inv_rg;
     }
+    let mut a_st = [0f32; 3];
     if st {
         let cw = inp.wall_gradient[i];
         let cc = [col[0] + cw[0], col[1] + cw[1], col[2] + cw[2]];
         let delta_s = super::dot(cc, cc).sqrt();
-        super::axpy(&mut acc, -c.sigma / rho_i * divn * delta_s, ni);
+        a_st = super::scale(-c.sigma / rho_i * divn * delta_s, ni);
+        super::axpy(&mut acc, 1.0, a_st);
+    }
+    if let Some(t) = audit {
+        *t = [[0.0; 3]; crate::audit::N_ACC];
+        t[AccTerm::PressureFluid as usize] = super::scale(-inv_rg, accp);
+        t[AccTerm::PressureWall as usize] = super::scale(-inv_rg, accw);
+        t[AccTerm::PressureCorrection as usize] = super::scale(-inv_rg, corr);
+        for k in 0..3 {
+            t[AccTerm::Viscous as usize][k] = (c.mu_k * vis[k] + wall_shear[k]) * inv_rg;
+        }
+        t[AccTerm::SurfaceTension as usize] = a_st;
+        t[AccTerm::Frame as usize] = g;
     }
     let mut shift = [0f32; 3];
     let mut capped = false;
@@ -259,6 +276,8 @@ pub struct Outputs<'a> {
     pub shift: &'a mut [V3],
     /// Neighbour counts.
     pub neighbours: &'a mut [u32],
+    /// Term accelerations for the energy audit (empty when off).
+    pub audit: &'a mut [AccTerms],
 }
 
 /// All particles; returns (fluid pairs, shifting caps).
@@ -270,7 +289,34 @@ pub fn run(
     fr: &FrameAcc,
     out: Outputs,
 ) -> (u64, u64) {
-    let one = |i: usize| particle(env, c, f, inp, fr, i);
+    if !out.audit.is_empty() {
+        let audited = |i: usize, t: &mut AccTerms| particle(env, c, f, inp, fr, i, Some(t));
+        return if c.shifting {
+            (out.acc, out.shift, out.neighbours, out.audit)
+                .into_par_iter()
+                .enumerate()
+                .map(|(i, (a, s, n, t))| {
+                    let r = audited(i, t);
+                    *a = r.acc;
+                    *s = r.shift;
+                    *n = r.neighbours;
+                    (r.neighbours as u64, r.capped as u64)
+                })
+                .reduce(|| (0, 0), |x, y| (x.0 + y.0, x.1 + y.1))
+        } else {
+            (out.acc, out.neighbours, out.audit)
+                .into_par_iter()
+                .enumerate()
+                .map(|(i, (a, n, t))| {
+                    let r = audited(i, t);
+                    *a = r.acc;
+                    *n = r.neighbours;
+                    (r.neighbours as u64, 0)
+                })
+                .reduce(|| (0, 0), |x, y| (x.0 + y.0, x.1 + y.1))
+        };
+    }
+    let one = |i: usize| particle(env, c, f, inp, fr, i, None);
     if c.shifting {
         (out.acc, out.shift, out.neighbours)
             .into_par_iter()

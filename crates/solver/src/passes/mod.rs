@@ -116,6 +116,66 @@ pub fn sym_min_eigenvalue(a: &Sym) -> f32 {
     q + 2.0 * p * (phi + 2.0 * std::f32::consts::PI / 3.0).cos()
 }
 
+/// Calls `op(j, r, r2)` for every fluid particle `j != i` within the
+/// kernel support of particle `i`, with `r = r_j - r_i` and `r2 = |r|^2`
+/// (the one loop every fluid sum of the passes runs).
+#[inline(always)]
+pub fn for_fluid_neighbours(
+    env: &Env,
+    f: &FluidView,
+    i: usize,
+    mut op: impl FnMut(usize, V3, f32),
+) {
+    let xi = f.pos[i];
+    env.grid.for_ranges(f.cell[i], f.start, |s, e| {
+        for j in s..e {
+            let r = sub(f.pos[j], xi);
+            let r2 = dot(r, r);
+            if r2 < env.k.support2 && j != i {
+                op(j, r, r2);
+            }
+        }
+    });
+}
+
+/// Calls `op(j, r, r2)` for every fluid particle within the kernel support
+/// of the point `x` (in grid cell `cell`), with `r = x - r_j`.
+#[inline(always)]
+pub fn for_fluid_near(
+    env: &Env,
+    f: &FluidView,
+    x: V3,
+    cell: u32,
+    mut op: impl FnMut(usize, V3, f32),
+) {
+    env.grid.for_ranges(cell, f.start, |s, e| {
+        for j in s..e {
+            let r = sub(x, f.pos[j]);
+            let r2 = dot(r, r);
+            if r2 < env.k.support2 {
+                op(j, r, r2);
+            }
+        }
+    });
+}
+
+/// Calls `op(b, r, r2)` for every boundary element within the kernel
+/// support of the point `x` (in grid cell `cell`), with `r = r_b - x`
+/// (the one loop every wall sum of the passes runs).
+#[inline(always)]
+pub fn for_wall_neighbours(env: &Env, x: V3, cell: u32, mut op: impl FnMut(usize, V3, f32)) {
+    let w = env.walls;
+    env.grid.for_ranges(cell, &w.start, |s, e| {
+        for b in s..e {
+            let r = sub(w.centroid[b], x);
+            let r2 = dot(r, r);
+            if r2 < env.k.support2 {
+                op(b, r, r2);
+            }
+        }
+    });
+}
+
 /// Read-only view of the fluid state in cell-sorted order.
 #[derive(Clone, Copy)]
 pub struct FluidView<'a> {
