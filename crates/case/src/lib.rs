@@ -6,6 +6,7 @@
 //! - [`casefile`]: the case file `slosh seed` writes and `slosh run` reads,
 //!   stored with [`npz`].
 //! - [`vtu`]: ParaView point clouds and collections; [`fsutil`]: atomic writes.
+pub mod probes;
 pub mod scene;
 pub use scene::Scene;
 pub mod parse;

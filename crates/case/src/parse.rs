@@ -286,6 +286,7 @@ impl Scene {
         validate_fluid(&self.fluid)?;
         finite3("gravity", self.gravity)?;
         validate_physics(&self.physics)?;
+        crate::probes::check(&self.probes).map_err(|(f, m)| invalid(f, m))?;
         finite3("motion.pivot", self.motion.pivot)?;
         if let Some(r) = &self.motion.rotation {
             validate_rotation(r)?;
@@ -947,6 +948,7 @@ impl Scene {
             },
             guards: crate::scene::Guards::default(),
             obstacles: Vec::new(),
+            probes: Vec::new(),
         }
     }
 }

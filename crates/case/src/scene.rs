@@ -55,6 +55,9 @@ pub struct Scene {
     /// the fluid domain and added as extra closed wall surfaces.
     #[serde(default)]
     pub obstacles: Vec<Obstacle>,
+    /// Water-height gauges and wall pressure sensors (`[[probes]]`).
+    #[serde(default)]
+    pub probes: Vec<crate::probes::Probe>,
 }
 
 fn default_name() -> String {
@@ -272,6 +275,10 @@ pub struct Resolution {
     /// Refuse cases whose estimated memory exceeds this many MiB.
     #[serde(default = "default_memory_mib")]
     pub memory_budget_mib: f64,
+    /// Relax the lattice particles into the liquid region before the
+    /// hydrostatic state is set (equal particle volumes).
+    #[serde(default = "yes")]
+    pub relax: bool,
 }
 
 fn default_h_over_dr() -> f64 {
@@ -289,6 +296,7 @@ impl Default for Resolution {
             h_over_dr: 2.0,
             element_size: 1.0,
             memory_budget_mib: default_memory_mib(),
+            relax: true,
         }
     }
 }
@@ -365,33 +373,11 @@ pub enum WallSlip {
     NoSlip,
 }
 
-/// Form of the pressure gradient in the momentum equation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PressureGradient {
-    /// Symmetric form `(p_i + p_j)`, `(p_i + p_b)`, except that away from
-    /// the free surface (not on it, not within `2h` of it) its regularising
-    /// part `2 p_i E_i` loses its component along the local wall normal
-    /// `sum_b W n_b s_b`, where `E_i` is the wall-truncation error of the
-    /// lattice rather than disorder. Needs free-surface detection (without
-    /// it, the symmetric form).
-    #[default]
-    WallTangential,
-    /// Difference form `(p_j - p_i)`, `(p_b - p_i)` in the bulk and next to
-    /// walls, where it is exact for a uniform pressure; the symmetric form on
-    /// the free surface and within `2h` of it. Needs free-surface detection
-    /// (without it, the symmetric form).
-    Hybrid,
-    /// Symmetric form `(p_i + p_j)`, `(p_i + p_b)` everywhere.
-    Symmetric,
-}
-
 /// Whether free-surface detection runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Switch {
-    /// On when something needs it (shifting, surface tension, the
-    /// wall-tangential or hybrid pressure gradient, an output).
+    /// On when something needs it (shifting, surface tension, an output).
     #[default]
     Auto,
     /// Always on.
@@ -420,9 +406,6 @@ pub struct Physics {
     /// Free-surface detection.
     #[serde(default)]
     pub free_surface: Switch,
-    /// Form of the pressure gradient.
-    #[serde(default)]
-    pub pressure_gradient: PressureGradient,
     #[serde(default)]
     /// Wall condition.
     pub wall: WallSlip,
@@ -451,7 +434,6 @@ impl Default for Physics {
             alpha: 0.01,
             shifting: true,
             free_surface: Switch::Auto,
-            pressure_gradient: PressureGradient::WallTangential,
             wall: WallSlip::FreeSlip,
             penetration_guard: true,
             freeze_positions: false,

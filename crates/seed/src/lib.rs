@@ -38,6 +38,7 @@
 
 pub mod error;
 pub mod lattice;
+pub mod relax;
 pub mod tank;
 pub mod volumes;
 
@@ -139,6 +140,8 @@ pub struct SeedReport {
     /// `(sampled - V) / V`: the sampling error of the split, before the
     /// volumes are scaled to the exact `V`.
     pub sampled_volume_error: f64,
+    /// What the particle relaxation did (`resolution.relax`).
+    pub relaxation: Option<relax::Relaxation>,
     /// Total fluid mass (kg), `rho0 V`.
     pub total_mass: f64,
     /// Expected neighbours of an interior particle, `4/3 pi (2h)^3 / dr^3`.
@@ -161,8 +164,7 @@ pub fn format_report(r: &SeedReport) -> String {
         "seeded {} particles, {} boundary elements in {:.2} s\n\
          \x20 dr = {:.6} m, h = {:.6} m, c0 = {:.3} m/s, ~{:.0} neighbours\n\
          \x20 fill level {:.6} m, fraction {:.6}, liquid volume {:.6e} m^3\n\
-         \x20 lattice volume {:.6e} m^3 ({:+.3} % of the liquid), mass {:.6} kg ({:.4e} kg on average)\n\
-         \x20 particle volumes {:.3} to {:.3} dr^3 (the liquid split among the lattice cells, {} sampled along walls and surface, {:+.3} % sampling error)",
+         \x20 lattice volume {:.6e} m^3 ({:+.3} % of the liquid), mass {:.6} kg ({:.4e} kg on average)",
         r.particles,
         r.elements,
         r.seconds,
@@ -177,11 +179,25 @@ pub fn format_report(r: &SeedReport) -> String {
         100.0 * r.lattice_volume_error,
         r.total_mass,
         r.particle_mass,
-        r.volume_range[0],
-        r.volume_range[1],
-        r.sampled_cells,
-        100.0 * r.sampled_volume_error
     );
+    match &r.relaxation {
+        Some(x) => s.push_str(&format!(
+            "\n  relaxed in {} iterations: consistency error rms {:.2e} -> {:.2e} (largest {:.2e}) / dr, particles moved up to {:.3} dr; equal volumes {:.3} dr^3",
+            x.iterations,
+            x.residual_before,
+            x.residual_after,
+            x.residual_max,
+            x.max_displacement,
+            r.volume_range[0]
+        )),
+        None => s.push_str(&format!(
+            "\n  particle volumes {:.3} to {:.3} dr^3 (the liquid split among the lattice cells, {} sampled along walls and surface, {:+.3} % sampling error)",
+            r.volume_range[0],
+            r.volume_range[1],
+            r.sampled_cells,
+            100.0 * r.sampled_volume_error
+        )),
+    }
     for w in &r.warnings {
         s.push_str("\n  warning: ");
         s.push_str(w);
@@ -579,7 +595,28 @@ pub fn seed(scene: &Scene, scene_dir: &Path) -> Result<(Case, SeedReport)> {
         level,
         region,
     };
-    let filled = lattice::fill(&fluid_sdf, &lattice, &cut, Search::Coarse);
+    let mut filled = if res.relax {
+        // Candidates up to dr/2 outside the liquid, the deepest
+        // `V / dr^3` of them kept: the relaxation then spreads them over
+        // the liquid at about the lattice's spacing.
+        let wide = Cut {
+            margin: -0.5 * dr,
+            level: level + 0.5 * dr,
+            region,
+        };
+        let mut f = lattice::fill(&fluid_sdf, &lattice, &wide, Search::Coarse);
+        let target = (liquid_volume / dr.powi(3)).round().max(1.0) as usize;
+        if f.points.len() > target {
+            let depth = |p: &[f64; 3]| (-fluid_sdf.signed_distance(*p)).min(level - p[2]);
+            let mut keyed: Vec<(f64, [f64; 3])> = f.points.iter().map(|p| (depth(p), *p)).collect();
+            keyed.sort_by(|a, b| b.0.total_cmp(&a.0));
+            f.points = keyed.into_iter().take(target).map(|k| k.1).collect();
+            f.sdf_queries += f.points.len() as u64;
+        }
+        f
+    } else {
+        lattice::fill(&fluid_sdf, &lattice, &cut, Search::Coarse)
+    };
     let n = filled.points.len();
     if n == 0 {
         return Err(SeedError::invalid(
@@ -596,34 +633,6 @@ pub fn seed(scene: &Scene, scene_dir: &Path) -> Result<(Case, SeedReport)> {
             100.0 * lattice_volume_error
         ));
     }
-    let rho0 = scene.fluid.rho0;
-    let cells = volumes::cell_volumes(&fluid_sdf, &lattice, &cut, &filled.points)
-        .map_err(|e| SeedError::invalid("resolution.dr", e))?;
-    let sampled_volume: f64 = cells.volume.iter().sum();
-    // The samples miss the exact volume by about a sample per wall cell;
-    // the exact volume decides the mass.
-    let scale = liquid_volume / sampled_volume;
-    let volume: Vec<f64> = cells.volume.iter().map(|v| v * scale).collect();
-    let cell = dr.powi(3);
-    let (vmin, vmax) = volume
-        .iter()
-        .fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
-    let mass = rho0 * liquid_volume / n as f64;
-    let fluid = FluidArrays {
-        position: filled
-            .points
-            .iter()
-            .map(|p| [p[0] as f32, p[1] as f32, p[2] as f32])
-            .collect(),
-        velocity: Vec::new(),
-        density: filled
-            .points
-            .iter()
-            .map(|p| (rho0 + rho0 * gmag * (level - p[2]) / (c0 * c0)) as f32)
-            .collect(),
-        mass: volume.iter().map(|v| (rho0 * v) as f32).collect(),
-    };
-
     // Boundary elements: walls, then obstacles.
     let mut wall = tank.wall_mesh(element_size)?;
     if wall.group_names.is_empty() {
@@ -649,6 +658,46 @@ pub fn seed(scene: &Scene, scene_dir: &Path) -> Result<(Case, SeedReport)> {
         tangent: f32v(&el.tangent),
         area: el.area.iter().map(|&a| a as f32).collect(),
         group: el.group.clone(),
+    };
+
+    let rho0 = scene.fluid.rho0;
+    let mut points = std::mem::take(&mut filled.points);
+    let cell = dr.powi(3);
+    let h = res.h_over_dr * dr;
+    // Equal volumes for relaxed particles; else the liquid each lattice
+    // cell holds.
+    let (volume, relaxation, sampled_cells, sampled_volume_error, queries) = if res.relax {
+        let v = liquid_volume / n as f64;
+        let mut liquid_box = region.unwrap_or(tank.bbox);
+        liquid_box.max[2] = liquid_box.max[2].min(level);
+        let r = relax::relax(&mut points, &el, &fluid_sdf, &liquid_box, dr, h, v)?;
+        (vec![v; n], Some(r), 0, 0.0, 0)
+    } else {
+        let cells = volumes::cell_volumes(&fluid_sdf, &lattice, &cut, &points)
+            .map_err(|e| SeedError::invalid("resolution.dr", e))?;
+        let sampled_volume: f64 = cells.volume.iter().sum();
+        // The samples miss the exact volume by about a sample per wall cell;
+        // the exact volume decides the mass.
+        let scale = liquid_volume / sampled_volume;
+        let v = cells.volume.iter().map(|v| v * scale).collect();
+        let err = (sampled_volume - liquid_volume) / liquid_volume;
+        (v, None, cells.sampled_cells, err, cells.sdf_queries)
+    };
+    let (vmin, vmax) = volume
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+    let mass = rho0 * liquid_volume / n as f64;
+    let fluid = FluidArrays {
+        position: points
+            .iter()
+            .map(|p| [p[0] as f32, p[1] as f32, p[2] as f32])
+            .collect(),
+        velocity: Vec::new(),
+        density: points
+            .iter()
+            .map(|p| (rho0 + rho0 * gmag * (level - p[2]) / (c0 * c0)) as f32)
+            .collect(),
+        mass: volume.iter().map(|v| (rho0 * v) as f32).collect(),
     };
 
     // The scene with everything resolved.
@@ -681,7 +730,6 @@ pub fn seed(scene: &Scene, scene_dir: &Path) -> Result<(Case, SeedReport)> {
         input_hashes.insert(t.path.display().to_string(), hash);
     }
 
-    let h = res.h_over_dr * dr;
     let fill_fraction = liquid_volume / tank.volume;
     let meta = CaseMeta {
         format: FORMAT_NAME.into(),
@@ -718,12 +766,13 @@ pub fn seed(scene: &Scene, scene_dir: &Path) -> Result<(Case, SeedReport)> {
         lattice_volume_error,
         particle_mass: mass,
         volume_range: [vmin / cell, vmax / cell],
-        sampled_cells: cells.sampled_cells,
-        sampled_volume_error: (sampled_volume - liquid_volume) / liquid_volume,
+        sampled_cells,
+        sampled_volume_error,
+        relaxation,
         total_mass: rho0 * liquid_volume,
         expected_neighbours: 4.0 / 3.0 * std::f64::consts::PI * (2.0 * h).powi(3) / dr.powi(3),
         lattice_points: lattice.len(),
-        sdf_queries: filled.sdf_queries + cells.sdf_queries,
+        sdf_queries: filled.sdf_queries + queries,
         memory_estimate_mib: mib,
         seconds: t0.elapsed().as_secs_f64(),
         warnings,

@@ -33,8 +33,8 @@ pub enum AccTerm {
     PressureFluid = 0,
     /// Pressure gradient, wall elements.
     PressureWall = 1,
-    /// Any correction of the pressure gradient beyond the two sums.
-    PressureCorrection = 2,
+    /// Wall support of the hydrostatic pressure (momentum pass).
+    WallSupport = 2,
     /// Viscous terms (fluid pairs and wall shear).
     Viscous = 3,
     /// Surface tension.
@@ -90,7 +90,7 @@ pub const COLUMNS: [&str; 14] = [
     "Eint",
     "W_pressure_fluid",
     "W_pressure_wall",
-    "W_pressure_correction",
+    "W_wall_support",
     "W_viscous",
     "W_surface_tension",
     "W_frame",
@@ -116,12 +116,10 @@ impl EnergyAudit {
     }
 
     /// Work of the pressure-gradient/velocity-divergence pair, fluid and
-    /// wall parts and corrections together: zero for an energy-conserving
-    /// pair.
+    /// wall parts together: zero for an energy-conserving pair.
     pub fn pressure_pair(&self) -> f64 {
         self.momentum[AccTerm::PressureFluid as usize]
             + self.momentum[AccTerm::PressureWall as usize]
-            + self.momentum[AccTerm::PressureCorrection as usize]
             + self.continuity[RateTerm::CompressionFluid as usize]
             + self.continuity[RateTerm::CompressionWall as usize]
     }
@@ -169,24 +167,6 @@ pub fn kick_work(
             w
         })
         .reduce(|| [0.0; N_ACC], add_arrays)
-}
-
-/// Change of the kinetic energy between the kicked velocities
-/// `u_old + dt a` and the velocities `u` after the guard.
-pub fn guard_work(dt: f64, mass: &[f32], u_old: &[V3], acc: &[V3], u: &[V3]) -> f64 {
-    use rayon::prelude::*;
-    let dt = dt as f32;
-    (0..mass.len())
-        .into_par_iter()
-        .map(|i| {
-            let k = [
-                u_old[i][0] + dt * acc[i][0],
-                u_old[i][1] + dt * acc[i][1],
-                u_old[i][2] + dt * acc[i][2],
-            ];
-            0.5 * mass[i] as f64 * (dot(u[i], u[i]) - dot(k, k))
-        })
-        .sum()
 }
 
 /// Work of each continuity term over `rho_new = rho + dt D`:

@@ -25,11 +25,6 @@ use crate::passes::{dot, V3};
 use crate::walls::Walls;
 use rayon::prelude::*;
 
-/// Fraction of `dr` under which the penetration guard acts (normal distance).
-pub const GUARD_NORMAL: f32 = 0.3;
-/// Lateral reach of the penetration guard, in `dr`.
-pub const GUARD_LATERAL: f32 = 1.5;
-
 /// `dt = min(C h / (c0 + U_max), 0.25 sqrt(h / |a|max), 0.125 h^2 / nu)`,
 /// or the fixed step; capped by `max_dt`.
 pub fn time_step(p: &Params, u_max: f64, a_max: f64) -> f64 {
@@ -55,16 +50,6 @@ pub fn max_norm(v: &[V3]) -> f64 {
         .map(|x| dot(*x, *x))
         .reduce(|| 0.0, f32::max)
         .sqrt() as f64
-}
-
-/// Kick: `u_{n+1/2} = u_{n-1/2} + dt a_n`.
-pub fn kick(dt: f64, vel: &mut [V3], acc: &[V3]) {
-    let dt = dt as f32;
-    vel.par_iter_mut().zip(acc.par_iter()).for_each(|(u, a)| {
-        for k in 0..3 {
-            u[k] += dt * a[k];
-        }
-    });
 }
 
 /// Drift: `r_{n+1} = r_n + dt (u_{n+1/2} + s_n)` (unless `move_particles`
@@ -99,31 +84,63 @@ pub fn drift(
         });
 }
 
-/// Penetration guard (method.md): a particle laterally within 1.5 dr of an
-/// element whose normal distance after the step would fall below 0.3 dr
-/// loses the approaching normal part of its velocity and shifting velocity.
-/// Returns how many particles it acted on.
+/// Lateral reach of the wall bounce, in element sides `sqrt(s_b)`: a
+/// particle is over an element when its offset along the element's plane
+/// is below this (the circumscribed radius of the element's square, so
+/// neighbouring elements leave no gap between them).
+pub const BOUNCE_LATERAL: f32 = 0.75;
+
+/// What the kick and its wall bounce did.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BounceOut {
+    /// Particles whose velocity the bounce changed.
+    pub fired: u64,
+    /// Force of the bounce on the tank, `-sum m du / dt` (N).
+    pub force: [f64; 3],
+    /// Its moment about the pivot (N m), applied at the particles.
+    pub moment: [f64; 3],
+    /// Kinetic energy it changed (J; zero but for the shifting velocity
+    /// and rounding, since the reflection is elastic).
+    pub work: f64,
+}
+
+/// Kick, `u_{n+1/2} = u_{n-1/2} + dt a_n`, then the wall bounce, the
+/// penetration guard (when `bounce`): a particle over an element (laterally
+/// within [`BOUNCE_LATERAL`] sides of its centroid, in front of its plane or
+/// less than `dr` behind it) whose step `dt (u + du)` would take it across
+/// that plane has its normal velocity reflected, `u - 2 (u . n) n`
+/// (elastic: no work), and the normal part of its shifting velocity
+/// removed. The velocity change over `dt` is added to `a_n`, so the
+/// momentum balance counts it, and its reaction is the bounce's load on the
+/// tank.
 #[allow(clippy::too_many_arguments)]
-pub fn penetration_guard(
+pub fn kick_and_bounce(
     grid: &Grid,
     walls: &Walls,
-    dr: f32,
+    bounce: bool,
     dt: f64,
+    dr: f32,
     pos: &[V3],
     cell: &[u32],
+    mass: &[f32],
+    pivot: [f64; 3],
     vel: &mut [V3],
+    acc: &mut [V3],
     shift: &mut [V3],
-) -> u64 {
-    let dt = dt as f32;
-    let reach2 = (2.0 * grid.cell * 0.5) * (2.0 * grid.cell * 0.5);
-    let lat2 = (GUARD_LATERAL * dr) * (GUARD_LATERAL * dr);
-    let dmin = GUARD_NORMAL * dr;
+) -> BounceOut {
+    let dtf = dt as f32;
     let has_s = !shift.is_empty();
-    let act = |i: usize, u: &mut V3, s: &mut V3| -> u64 {
+    let reach2 = grid.cell * grid.cell;
+    let one = |i: usize, u: &mut V3, a: &mut V3, s: &mut V3| -> BounceOut {
+        let kicked = [u[0] + dtf * a[0], u[1] + dtf * a[1], u[2] + dtf * a[2]];
+        *u = kicked;
+        if !bounce {
+            return BounceOut::default();
+        }
         let x = pos[i];
-        let mut fired = 0u64;
-        grid.for_ranges(cell[i], &walls.start, |a, b| {
-            for e in a..b {
+        let mut fired = false;
+        grid.for_ranges(cell[i], &walls.start, |lo, hi| {
+            for e in lo..hi {
                 let r = crate::passes::sub(walls.centroid[e], x);
                 let r2 = dot(r, r);
                 if r2 >= reach2 {
@@ -131,42 +148,66 @@ pub fn penetration_guard(
                 }
                 let n = walls.normal[e];
                 let d = dot(r, n);
-                if r2 - d * d >= lat2 {
+                let side2 = BOUNCE_LATERAL * BOUNCE_LATERAL * walls.area[e];
+                if d < -dr || r2 - d * d >= side2 {
                     continue;
                 }
                 let un = dot(*u, n);
                 let sn = dot(*s, n);
-                let d_new = d - dt * (un + sn);
-                if d_new < dmin && un + sn > 0.0 {
-                    if un > 0.0 {
-                        for k in 0..3 {
-                            u[k] -= un * n[k];
-                        }
-                    }
-                    if sn > 0.0 {
-                        for k in 0..3 {
-                            s[k] -= sn * n[k];
-                        }
-                    }
-                    fired = 1;
+                if un + sn <= 0.0 || d - dtf * (un + sn) >= 0.0 {
+                    continue;
                 }
+                if un > 0.0 {
+                    for k in 0..3 {
+                        u[k] -= 2.0 * un * n[k];
+                    }
+                }
+                if sn > 0.0 {
+                    for k in 0..3 {
+                        s[k] -= sn * n[k];
+                    }
+                }
+                fired = true;
             }
         });
-        fired
+        if !fired {
+            return BounceOut::default();
+        }
+        let du = crate::passes::sub(*u, kicked);
+        for k in 0..3 {
+            a[k] += du[k] / dtf;
+        }
+        let m = mass[i] as f64 / dt;
+        let f = [-m * du[0] as f64, -m * du[1] as f64, -m * du[2] as f64];
+        let k2 = |v: V3| (dot(v, v) as f64) * 0.5 * mass[i] as f64;
+        BounceOut {
+            fired: 1,
+            force: f,
+            moment: crate::passes::loads::moment_of(x, pivot, f),
+            work: k2(*u) - k2(kicked),
+        }
+    };
+    let sum = |a: BounceOut, b: BounceOut| {
+        let (force, moment) =
+            crate::passes::loads::add_pair((a.force, a.moment), (b.force, b.moment));
+        BounceOut {
+            fired: a.fired + b.fired,
+            force,
+            moment,
+            work: a.work + b.work,
+        }
     };
     if has_s {
-        (vel, shift)
+        (vel, acc, shift)
             .into_par_iter()
             .enumerate()
-            .map(|(i, (u, s))| act(i, u, s))
-            .sum()
+            .map(|(i, (u, a, s))| one(i, u, a, s))
+            .reduce(BounceOut::default, sum)
     } else {
-        vel.par_iter_mut()
+        (vel, acc)
+            .into_par_iter()
             .enumerate()
-            .map(|(i, u)| {
-                let mut s = [0.0; 3];
-                act(i, u, &mut s)
-            })
-            .sum()
+            .map(|(i, (u, a))| one(i, u, a, &mut [0.0; 3]))
+            .reduce(BounceOut::default, sum)
     }
 }

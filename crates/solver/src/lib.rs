@@ -13,6 +13,7 @@ pub mod output;
 pub mod params;
 pub mod passes;
 pub mod plan;
+pub mod probes;
 pub mod progress;
 pub mod run;
 pub mod sim;

@@ -73,7 +73,7 @@ pub fn fmt_num(v: f64) -> String {
 }
 
 /// Which optional column groups `timeseries.csv` has.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct Columns {
     /// Loads (`output.loads`).
     pub loads: bool,
@@ -81,21 +81,25 @@ pub struct Columns {
     pub energies: bool,
     /// Energy audit (`output.energy_audit`).
     pub audit: bool,
+    /// Probe names (`[[probes]]`): one `probe_<name>` column each.
+    pub probes: Vec<String>,
 }
 
 impl Columns {
-    /// The groups a scene's output section asks for.
-    pub fn of(o: &slosh_case::scene::Output) -> Columns {
+    /// The groups a scene asks for.
+    pub fn of(scene: &slosh_case::Scene) -> Columns {
+        let o = &scene.output;
         Columns {
             loads: o.loads,
             energies: o.energies,
             audit: o.energy_audit,
+            probes: scene.probes.iter().map(|p| p.name.clone()).collect(),
         }
     }
 }
 
 /// Header of `timeseries.csv` for the given column groups.
-pub fn timeseries_header(cols: Columns) -> Vec<&'static str> {
+pub fn timeseries_header(cols: &Columns) -> Vec<String> {
     let mut h = vec!["t", "angle_deg"];
     if cols.loads {
         h.extend([
@@ -110,13 +114,18 @@ pub fn timeseries_header(cols: Columns) -> Vec<&'static str> {
     if cols.audit {
         h.extend(crate::audit::COLUMNS);
     }
-    h.extend([
-        "dt",
-        "u_max",
-        "penetration",
-        "shifting_capped",
-        "density_clamped",
-    ]);
+    let mut h: Vec<String> = h.into_iter().map(String::from).collect();
+    h.extend(cols.probes.iter().map(|p| format!("probe_{p}")));
+    h.extend(
+        [
+            "dt",
+            "u_max",
+            "penetration",
+            "shifting_capped",
+            "density_clamped",
+        ]
+        .map(String::from),
+    );
     h
 }
 
@@ -138,6 +147,8 @@ pub struct TimeSeriesRow {
     pub energies: Option<Energies>,
     /// Energy audit, when the output is on.
     pub audit: Option<crate::audit::EnergyAudit>,
+    /// Probe values, in the scene's order.
+    pub probes: Vec<f64>,
     /// Last time step (s).
     pub dt: f64,
     /// Largest particle speed (m/s).
@@ -156,7 +167,7 @@ fn rotate(r: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
 
 impl TimeSeriesRow {
     /// The row's cells as text, in [`timeseries_header`] order.
-    fn cells(&self, cols: Columns) -> Vec<String> {
+    fn cells(&self, cols: &Columns) -> Vec<String> {
         let mut c = vec![fmt_num(self.t), fmt_num(self.angle.to_degrees())];
         if cols.loads {
             let l = self.loads.unwrap_or_default();
@@ -184,6 +195,9 @@ impl TimeSeriesRow {
             let a = self.audit.unwrap_or_default();
             c.extend(a.values().iter().map(|v| fmt_num(*v)));
         }
+        for k in 0..cols.probes.len() {
+            c.push(fmt_num(self.probes.get(k).copied().unwrap_or(f64::NAN)));
+        }
         c.push(fmt_num(self.dt));
         c.push(fmt_num(self.u_max));
         c.push(self.counters.penetration.to_string());
@@ -207,13 +221,13 @@ impl TimeSeriesWriter {
     /// Create (or replace) the file and write the header.
     pub fn create(path: &Path, cols: Columns) -> Result<TimeSeriesWriter, SolverError> {
         let file = File::create(path).map_err(|e| io_err(path, e))?;
+        let header = timeseries_header(&cols).join(",");
         let mut w = TimeSeriesWriter {
             path: path.to_path_buf(),
             file: BufWriter::new(file),
             cols,
             rows: 0,
         };
-        let header = timeseries_header(cols).join(",");
         writeln!(w.file, "{header}").map_err(|e| io_err(path, e))?;
         w.file.flush().map_err(|e| io_err(path, e))?;
         Ok(w)
@@ -228,7 +242,7 @@ impl TimeSeriesWriter {
         keep_rows: u64,
     ) -> Result<TimeSeriesWriter, SolverError> {
         let text = std::fs::read_to_string(path).map_err(|e| io_err(path, e))?;
-        let header = timeseries_header(cols).join(",");
+        let header = timeseries_header(&cols).join(",");
         let mut lines = text.split_inclusive('\n');
         match lines.next() {
             Some(h) if h.trim_end() == header => {}
@@ -276,7 +290,7 @@ impl TimeSeriesWriter {
 
     /// Append a row and flush it.
     pub fn write_row(&mut self, row: &TimeSeriesRow) -> Result<(), SolverError> {
-        let line = row.cells(self.cols).join(",");
+        let line = row.cells(&self.cols).join(",");
         writeln!(self.file, "{line}").map_err(|e| io_err(&self.path, e))?;
         self.file.flush().map_err(|e| io_err(&self.path, e))?;
         self.rows += 1;

@@ -1,13 +1,15 @@
 //! Scheme parameters resolved from a case: every constant a pass needs.
 
 use crate::types::SolverError;
-use slosh_case::scene::{Diffusion, PressureGradient, Switch, WallSlip};
+use slosh_case::scene::{Diffusion, Switch, WallSlip};
 use slosh_case::Case;
 
 /// `K = 2 (d + 2)` of the viscous term in 3D.
 pub const VISCOUS_K: f64 = 10.0;
 /// Mach number of the shifting reference speed, `U_ref = MA_SHIFT c0`.
 pub const MA_SHIFT: f64 = 0.1;
+/// `R` of the shifting weight `1 + R (W / W(dr))^4` (Sun et al. 2019).
+pub const SHIFT_R: f32 = 0.2;
 /// Smallest Shepard factor used as a divisor (our choice: corners give 1/8,
 /// so the floor only acts on particles that have left the fluid).
 pub const GAMMA_FLOOR: f32 = 0.05;
@@ -39,10 +41,6 @@ pub struct Params {
     pub u_ref: f64,
     /// Free-surface detection on.
     pub free_surface: bool,
-    /// Form of the pressure gradient: the scene's, or `Symmetric` when
-    /// free-surface detection is off (the other forms need to know where
-    /// the surface is).
-    pub pressure_gradient: PressureGradient,
     /// Surface normals computed (surface tension, shifting or an output).
     pub normals: bool,
     /// Surface tension coefficient (N/m).
@@ -116,22 +114,7 @@ impl Params {
         let free_surface = match ph.free_surface {
             Switch::On => true,
             Switch::Off => false,
-            Switch::Auto => {
-                ph.shifting
-                    || sigma > 0.0
-                    || ph.pressure_gradient != PressureGradient::Symmetric
-                    || wants("free_surface")
-                    || wants("normal")
-            }
-        };
-        // The difference form cannot hold a free surface (it is blind to the
-        // missing pressure above it), and the wall-tangential form loses the
-        // 1 % load accuracy when it drops the wall-normal regularisation
-        // there too, so both need to know where the surface is.
-        let pressure_gradient = if free_surface {
-            ph.pressure_gradient
-        } else {
-            PressureGradient::Symmetric
+            Switch::Auto => ph.shifting || sigma > 0.0 || wants("free_surface") || wants("normal"),
         };
         let normals = free_surface && (ph.shifting || sigma > 0.0 || wants("normal"));
         let cfl = positive("scene.time.cfl", s.time.cfl)?;
@@ -164,7 +147,6 @@ impl Params {
             shifting: ph.shifting,
             u_ref: MA_SHIFT * c0,
             free_surface,
-            pressure_gradient,
             normals,
             sigma,
             wall: ph.wall,

@@ -5,7 +5,7 @@
 use crate::params::Params;
 use crate::types::SolverError;
 use serde::Serialize;
-use slosh_case::scene::{Diffusion, PressureGradient, WallSlip};
+use slosh_case::scene::{Diffusion, WallSlip};
 
 /// Buffers of the solver.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
@@ -25,11 +25,13 @@ pub enum Buffer {
     Elements,
     /// Cell of each particle and cell start array.
     Cells,
+    /// `E_w = sum_b W_ib n_b s_b`.
+    WallGradient,
+    /// `sum_b W^_ib n_b s_b`, the wall completion of the shifting sum.
+    ShiftWall,
     /// Shepard factor `gamma_i`.
     Gamma,
-    /// `sum_b W_ib n_b s_b`.
-    WallGradient,
-    /// Wall part `sum_b (r_b - r_i) (x) n_b W_ib s_b` of `B_i` (symmetric part).
+    /// Wall moment `M_i`, the symmetric part of `sum_b (r_b - r_i) (x) n_b W_ib s_b`.
     WallMoment,
     /// Renormalisation matrix `L_i` (symmetric, 6 components).
     Renormalisation,
@@ -43,16 +45,14 @@ pub enum Buffer {
     Normal,
     /// Renormalised density gradient `G_i`.
     DensityGradient,
-    /// Wall pressure `p_b` and wetness per element.
-    WallPressure,
-    /// Acceleration `du/dt`.
-    Acceleration,
-    /// `drho/dt`.
-    DensityRate,
     /// Shifting velocity.
     Shifting,
+    /// Acceleration `du/dt`.
+    Acceleration,
     /// Fluid neighbour count per particle.
     NeighbourCount,
+    /// `drho/dt`.
+    DensityRate,
 }
 
 impl Buffer {
@@ -62,8 +62,12 @@ impl Buffer {
             Buffer::Position
             | Buffer::Velocity
             | Buffer::WallGradient
-            | Buffer::CandidateNormal => 3,
-            Buffer::Normal | Buffer::DensityGradient | Buffer::Acceleration | Buffer::Shifting => 3,
+            | Buffer::ShiftWall
+            | Buffer::CandidateNormal
+            | Buffer::Normal
+            | Buffer::DensityGradient
+            | Buffer::Acceleration
+            | Buffer::Shifting => 3,
             Buffer::WallMoment | Buffer::Renormalisation => 6,
             Buffer::Elements => 11,
             _ => 1,
@@ -72,33 +76,33 @@ impl Buffer {
 
     /// Whether the buffer has one item per boundary element (else per particle).
     pub fn per_element(self) -> bool {
-        matches!(self, Buffer::Elements | Buffer::WallPressure)
+        matches!(self, Buffer::Elements)
     }
 }
 
-/// Passes of one evaluation of the rates, plus the integrator steps.
+/// Passes of one step, in the order they run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PassKind {
     /// Counting sort of the particles by cell.
     GridSort,
-    /// Shepard factor and wall sums of each particle (walls only).
+    /// Wall sums of each particle (walls only).
     Geometry,
     /// `B_i`, `L_i`, `lambda_i` and candidate normals (fluid loop).
     Renormalisation,
     /// `G_i`, free-surface flags, `<grad lambda>` normals (fluid loop).
     Gradients,
-    /// Wall pressure per element (fluid loop around each element).
-    WallPressure,
-    /// Momentum, shifting, surface tension (fluid and wall loops).
-    Interaction,
-    /// Leapfrog kick `u += dt a` and the penetration guard.
+    /// Shifting velocities (fluid loop).
+    Shifting,
+    /// Accelerations (fluid loop).
+    Momentum,
+    /// Leapfrog kick `u += dt a` and the wall bounce.
     Kick,
     /// Continuity with the δ term at the half-step velocity.
     Continuity,
     /// Leapfrog drift of positions and densities, and the guards.
     Integrate,
-    /// Force and moment reduction over the elements.
+    /// Element pressures and the force and moment on the tank (on output).
     Loads,
 }
 
@@ -159,44 +163,36 @@ impl Plan {
                 options,
             })
         };
+        let fs = p.free_surface;
+        let full = p.diffusion == Diffusion::Full;
         push(K::GridSort, vec![B::Position], vec![B::Cells], vec![]);
-        push(
-            K::WallPressure,
-            vec![B::Position, B::Density, B::Mass, B::Cells, B::Elements],
-            vec![B::WallPressure],
-            vec![],
-        );
-        let mut geo_out = vec![B::Gamma, B::WallGradient];
-        if p.free_surface {
-            geo_out.push(B::WallMoment);
+        let mut out = vec![B::WallGradient, B::Gamma, B::WallMoment];
+        if p.shifting {
+            out.push(B::ShiftWall);
         }
         push(
             K::Geometry,
             vec![B::Position, B::Cells, B::Elements],
-            geo_out,
+            out,
             vec![],
         );
+        let fluid = [B::Position, B::Density, B::Mass, B::Cells];
         if p.needs_renorm() {
-            let mut inp = vec![B::Position, B::Density, B::Mass, B::Cells];
+            let mut inp = fluid.to_vec();
             let mut out = vec![B::Renormalisation];
-            if p.free_surface {
+            if fs {
                 inp.extend([B::Gamma, B::WallGradient, B::WallMoment]);
                 out.extend([B::Lambda, B::CandidateNormal]);
             }
             push(K::Renormalisation, inp, out, vec![]);
-            let mut inp = vec![
-                B::Position,
-                B::Density,
-                B::Mass,
-                B::Cells,
-                B::Renormalisation,
-            ];
+            let mut inp = fluid.to_vec();
+            inp.push(B::Renormalisation);
             let mut out = vec![];
-            if p.diffusion == Diffusion::Full {
+            if full {
                 out.push(B::DensityGradient);
             }
-            if p.free_surface {
-                inp.extend([B::Lambda, B::CandidateNormal]);
+            if fs {
+                inp.extend([B::Lambda, B::CandidateNormal, B::WallGradient]);
                 out.push(B::FreeSurface);
                 if p.normals {
                     out.push(B::Normal);
@@ -204,88 +200,80 @@ impl Plan {
             }
             push(K::Gradients, inp, out, vec![]);
         }
-        let mut inp = vec![
-            B::Position,
-            B::Velocity,
-            B::Density,
-            B::Mass,
-            B::Cells,
-            B::Elements,
-            B::Gamma,
-            B::WallGradient,
-            B::WallPressure,
-        ];
-        let mut out = vec![B::Acceleration, B::NeighbourCount];
+        if p.shifting {
+            let mut inp = fluid.to_vec();
+            inp.push(B::ShiftWall);
+            if p.normals {
+                inp.extend([B::FreeSurface, B::Normal]);
+            }
+            push(K::Shifting, inp, vec![B::Shifting], vec![]);
+        }
+        let mut inp = fluid.to_vec();
+        inp.extend([B::Velocity, B::WallGradient, B::Gamma, B::WallMoment]);
         let mut opts: Vec<String> = vec![];
         if p.shifting {
-            out.push(B::Shifting);
-            opts.push("shifting".into());
-            if p.free_surface {
-                inp.push(B::FreeSurface);
-                if p.normals {
-                    inp.push(B::Normal);
-                }
-            }
-        }
-        match p.pressure_gradient {
-            PressureGradient::Symmetric => {}
-            PressureGradient::Hybrid => {
-                inp.push(B::FreeSurface);
-                opts.push("difference_pressure".into());
-            }
-            PressureGradient::WallTangential => {
-                inp.push(B::FreeSurface);
-                opts.push("wall_tangential_pressure".into());
-            }
+            inp.push(B::Shifting);
+            opts.push("consistent_shifting".into());
         }
         if p.sigma > 0.0 {
             inp.extend([B::Normal, B::Renormalisation]);
             opts.push("surface_tension".into());
         }
         if p.wall == WallSlip::NoSlip {
+            inp.push(B::Elements);
             opts.push("no_slip".into());
         }
-        inp.sort_by_key(|b| *b as u32);
-        inp.dedup();
-        push(K::Interaction, inp, out, opts);
+        push(
+            K::Momentum,
+            inp,
+            vec![B::Acceleration, B::NeighbourCount],
+            opts,
+        );
+        let mut inp = vec![B::Velocity, B::Acceleration, B::Position, B::Mass, B::Cells];
+        let mut out = vec![B::Velocity, B::Acceleration];
+        if p.penetration_guard {
+            inp.push(B::Elements);
+            opts_push(&mut out, p.shifting, B::Shifting);
+        }
+        if p.shifting {
+            inp.push(B::Shifting);
+        }
+        push(K::Kick, inp, out, vec![]);
+        let mut inp = fluid.to_vec();
+        inp.extend([B::Velocity, B::WallGradient]);
+        if full {
+            inp.push(B::DensityGradient);
+        }
+        if p.shifting {
+            inp.push(B::Shifting);
+        }
+        push(
+            K::Continuity,
+            inp,
+            vec![B::DensityRate],
+            vec![format!("diffusion={:?}", p.diffusion).to_lowercase()],
+        );
         let mut inp = vec![
             B::Position,
             B::Velocity,
             B::Density,
-            B::Acceleration,
             B::DensityRate,
             B::NeighbourCount,
         ];
         if p.shifting {
             inp.push(B::Shifting);
         }
+        push(K::Integrate, inp, vec![B::Position, B::Density], vec![]);
         push(
-            K::Kick,
-            vec![B::Velocity, B::Acceleration],
-            vec![B::Velocity],
+            K::Loads,
+            vec![B::Position, B::Density, B::Mass, B::Cells, B::Elements],
+            vec![],
             vec![],
         );
-        let mut cinp = vec![
-            B::Position,
-            B::Velocity,
-            B::Density,
-            B::Mass,
-            B::Cells,
-            B::Elements,
-            B::Gamma,
-            B::WallPressure,
-        ];
-        if p.diffusion == Diffusion::Full {
-            cinp.push(B::DensityGradient);
+        for pass in &mut passes {
+            pass.inputs.sort_by_key(|b| *b as u32);
+            pass.inputs.dedup();
         }
-        push(
-            K::Continuity,
-            cinp,
-            vec![B::DensityRate],
-            vec![format!("diffusion={:?}", p.diffusion).to_lowercase()],
-        );
-        push(K::Integrate, inp, vec![B::Position, B::Density], vec![]);
-        push(K::Loads, vec![B::WallPressure, B::Elements], vec![], vec![]);
         let mut buffers: Vec<BufferSpec> = Vec::new();
         for pass in &passes {
             for b in pass.inputs.iter().chain(pass.outputs.iter()) {
@@ -327,5 +315,12 @@ impl Plan {
     /// Whether the plan allocates this buffer.
     pub fn has_buffer(&self, b: Buffer) -> bool {
         self.buffers.iter().any(|s| s.buffer == b)
+    }
+}
+
+/// Pushes `b` onto `v` when `on`.
+fn opts_push(v: &mut Vec<Buffer>, on: bool, b: Buffer) {
+    if on {
+        v.push(b);
     }
 }

@@ -258,6 +258,7 @@ impl Driver<'_> {
             fluid_loads: self.cols.loads.then(|| self.sim.momentum_loads()),
             energies: self.cols.energies.then(|| self.sim.energies(&frame)),
             audit: self.sim.energy_audit(),
+            probes: self.sim.probe_values(),
             dt: info.map_or(0.0, |i| i.dt),
             u_max,
             counters: self.sim.counters(),
@@ -411,7 +412,7 @@ pub fn run_case(case: &Case, case_dir: &Path, opts: &RunOptions) -> Result<RunRe
     let scene_text = scene
         .to_toml_string()
         .map_err(|e| io_err(&out.join(SCENE_COPY), e))?;
-    let cols = Columns::of(&scene.output);
+    let cols = Columns::of(scene);
 
     prepare_dir(&out, opts)?;
     let scene_path = out.join(SCENE_COPY);
@@ -426,13 +427,13 @@ pub fn run_case(case: &Case, case_dir: &Path, opts: &RunOptions) -> Result<RunRe
         let (ck, mut state) = read_checkpoint(&out.join(CHECKPOINT))?;
         let sim = Simulation::from_checkpoint(case, &ck)?;
         state.resumed += 1;
-        let ts = TimeSeriesWriter::resume(&out.join(TIMESERIES), cols, state.rows)?;
+        let ts = TimeSeriesWriter::resume(&out.join(TIMESERIES), cols.clone(), state.rows)?;
         (sim, state, ts)
     } else {
         slosh_case::fsutil::write_atomic(&scene_path, scene_text.as_bytes())
             .map_err(|e| io_err(&scene_path, e))?;
         let sim = Simulation::new(case)?;
-        let ts = TimeSeriesWriter::create(&out.join(TIMESERIES), cols)?;
+        let ts = TimeSeriesWriter::create(&out.join(TIMESERIES), cols.clone())?;
         (sim, DriverState::default(), ts)
     };
     let snaps = match snap_interval {

@@ -18,16 +18,16 @@ use std::time::Instant;
 /// Wall time spent in each pass since the start (s).
 #[derive(Debug, Clone, Copy, Default, serde::Serialize)]
 pub struct PassTimes {
-    /// Wall pressure and wetness per element.
-    pub wall_pressure: f64,
-    /// Shepard factor and wall sums per particle.
+    /// Wall sums (and the Shepard factor) per particle.
     pub geometry: f64,
     /// Renormalisation matrix and `lambda`.
     pub renormalisation: f64,
     /// Density gradient and free-surface flags.
     pub gradients: f64,
-    /// Momentum and shifting.
-    pub interaction: f64,
+    /// Shifting velocities.
+    pub shifting: f64,
+    /// Momentum.
+    pub momentum: f64,
     /// Continuity.
     pub continuity: f64,
     /// Kick, drift and penetration guard.
@@ -71,6 +71,7 @@ pub struct Simulation {
     neighbours: Vec<u32>,
     gamma: Vec<f32>,
     wall_gradient: Vec<V3>,
+    shift_wall: Vec<V3>,
     wall_moment: Vec<Sym>,
     renorm: Vec<Sym>,
     lambda: Vec<f32>,
@@ -78,8 +79,9 @@ pub struct Simulation {
     free_surface: Vec<u32>,
     normal: Vec<V3>,
     grad_rho: Vec<V3>,
-    p_wall: Vec<f32>,
-    wet: Vec<f32>,
+    // Load of the wall bounce in the last step.
+    bounce_load: Loads,
+    probes: Vec<crate::probes::Resolved>,
     backup: Backup,
     // Energy audit: per-particle term rates of the last evaluation and the
     // cumulative work (empty and unused when the audit is off).
@@ -170,12 +172,11 @@ impl Simulation {
         let grid = Grid::new(params.tank_min, params.tank_max, params.h)?;
         let walls = Walls::new(&case.boundary, &grid)?;
         let kernel = Kernel::new(params.h);
-        let m = walls.len();
         let rho0 = params.rho0 as f32;
         let fs = params.free_surface;
         let renorm = params.needs_renorm();
         let sh = params.shifting;
-        let fluid_passes = 1 + 2 * renorm as u64;
+        let fluid_passes = 1 + 2 * renorm as u64 + sh as u64;
         let mut sim = Simulation {
             sort: CellSort::new(&grid, n),
             id: (0..n as u32).collect(),
@@ -193,15 +194,16 @@ impl Simulation {
             neighbours: vec![0; n],
             gamma: vec![1.0; n],
             wall_gradient: vec![[0.0; 3]; n],
-            wall_moment: alloc(fs, n, [0.0; 6]),
+            shift_wall: alloc(sh, n, [0.0; 3]),
+            wall_moment: vec![[0.0; 6]; n],
             renorm: alloc(renorm, n, passes::SYM_I),
             lambda: alloc(fs, n, 1.0),
             cand: alloc(fs, n, [0.0; 3]),
             free_surface: alloc(fs, n, 0),
             normal: alloc(params.normals, n, [0.0; 3]),
             grad_rho: alloc(params.diffusion == Diffusion::Full, n, [0.0; 3]),
-            p_wall: vec![0.0; m],
-            wet: vec![1.0; m],
+            bounce_load: Loads::default(),
+            probes: Vec::new(),
             backup: Backup::default(),
             audit_acc: alloc(params.energy_audit, n, [[0.0; 3]; audit::N_ACC]),
             audit_rate: alloc(params.energy_audit, n, [0.0; audit::N_RATE]),
@@ -227,6 +229,12 @@ impl Simulation {
             walls,
         };
         sim.potential_ref = sim.potential_world(&FrameState::at_rest(0.0));
+        sim.probes = crate::probes::resolve(
+            &case.meta.scene.probes,
+            &sim.env(),
+            sim.params.tank_min,
+            sim.params.tank_max,
+        )?;
         sim.sort_particles();
         Ok(sim)
     }
@@ -353,6 +361,7 @@ impl Simulation {
             (Buffer::Cells, self.sort.cell.len(), 1),
             (Buffer::Gamma, self.gamma.len(), 1),
             (Buffer::WallGradient, self.wall_gradient.len(), 3),
+            (Buffer::ShiftWall, self.shift_wall.len(), 3),
             (Buffer::WallMoment, self.wall_moment.len(), 6),
             (Buffer::Renormalisation, self.renorm.len(), 6),
             (Buffer::Lambda, self.lambda.len(), 1),
@@ -360,7 +369,6 @@ impl Simulation {
             (Buffer::FreeSurface, self.free_surface.len(), 1),
             (Buffer::Normal, self.normal.len(), 3),
             (Buffer::DensityGradient, self.grad_rho.len(), 3),
-            (Buffer::WallPressure, self.p_wall.len() + self.wet.len(), 1),
             (Buffer::Acceleration, self.acc.len(), 3),
             (Buffer::DensityRate, self.drho.len(), 1),
             (Buffer::Shifting, self.shift.len(), 3),
@@ -388,8 +396,8 @@ impl Simulation {
         env_of(&self.grid, self.kernel, &self.walls, &self.params)
     }
 
-    /// Evaluate the rates at the current (sorted) state into the `*_new`
-    /// buffers. Returns the fluid pairs visited.
+    /// Evaluate the accelerations (and the shifting velocities) at the
+    /// current (sorted) state. Returns the fluid pairs visited.
     fn evaluate(&mut self, frame: &FrameState) -> u64 {
         let p = &self.params;
         let fr = FrameAcc::new(frame, p.gravity, p.pivot);
@@ -397,24 +405,20 @@ impl Simulation {
         let view = view_of(&self.pos, &self.vel, &self.rho, &self.mass, &self.sort);
         let fs = p.free_surface;
         let t0 = Instant::now();
-        passes::wall_pressure::run(&env, &view, &fr, &mut self.p_wall, &mut self.wet);
-        let t1 = Instant::now();
-        self.times.wall_pressure += (t1 - t0).as_secs_f64();
         passes::geometry::run(
             &env,
+            &passes::geometry::Consts::new(p, &self.kernel),
             &view,
-            &self.wet,
-            &mut self.gamma,
-            &mut self.wall_gradient,
-            if fs {
-                Some(&mut self.wall_moment)
-            } else {
-                None
+            passes::geometry::Outputs {
+                wall_gradient: &mut self.wall_gradient,
+                shift_wall: &mut self.shift_wall,
+                gamma: &mut self.gamma,
+                wall_moment: &mut self.wall_moment,
             },
         );
-        let t2 = Instant::now();
-        self.times.geometry += (t2 - t1).as_secs_f64();
-        let mut t3 = t2;
+        let t1 = Instant::now();
+        self.times.geometry += (t1 - t0).as_secs_f64();
+        let mut t3 = t1;
         if p.needs_renorm() {
             let wp = fs.then(|| passes::renorm::WallParts {
                 gamma: &self.gamma,
@@ -424,14 +428,13 @@ impl Simulation {
             passes::renorm::run(
                 &env,
                 &view,
-                &self.gamma,
                 wp,
                 &mut self.renorm,
                 &mut self.lambda,
                 &mut self.cand,
             );
             t3 = Instant::now();
-            self.times.renormalisation += (t3 - t2).as_secs_f64();
+            self.times.renormalisation += (t3 - t1).as_secs_f64();
             let si = fs.then(|| passes::gradients::SurfaceIn {
                 lambda: &self.lambda,
                 cand: &self.cand,
@@ -449,38 +452,37 @@ impl Simulation {
         }
         let t4 = Instant::now();
         self.times.gradients += (t4 - t3).as_secs_f64();
-        let consts = passes::interaction::Consts {
-            mu_k: passes::interaction::mu_k(p.mu),
-            mu_wall: if p.wall == WallSlip::NoSlip {
-                p.mu as f32
-            } else {
-                0.0
-            },
-            shifting: p.shifting,
-            shift_scale: (p.u_ref * 2.0 * p.h) as f32,
-            inv_w_dr: 1.0 / self.kernel.w(p.dr as f32),
-            shift_cap: (0.5 * p.u_ref) as f32,
-            sigma: p.sigma as f32,
-            pressure_gradient: p.pressure_gradient,
-        };
-        let inputs = passes::interaction::Inputs {
-            gamma: &self.gamma,
+        if p.shifting {
+            let inp = passes::shifting::Inputs {
+                shift_wall: &self.shift_wall,
+                free_surface: &self.free_surface,
+                normal: &self.normal,
+            };
+            let c = passes::shifting::Consts::new(p, &self.kernel);
+            self.counters.shifting_capped +=
+                passes::shifting::run(&env, &c, &view, &inp, &mut self.shift);
+        }
+        let t5 = Instant::now();
+        self.times.shifting += (t5 - t4).as_secs_f64();
+        let inputs = passes::momentum::Inputs {
             wall_gradient: &self.wall_gradient,
-            p_b: &self.p_wall,
-            wet: &self.wet,
-            free_surface: &self.free_surface,
+            gamma: &self.gamma,
+            wall_moment: &self.wall_moment,
+            shift: &self.shift,
             normal: &self.normal,
             l: &self.renorm,
         };
-        let out = passes::interaction::Outputs {
-            acc: &mut self.acc,
-            shift: &mut self.shift,
-            neighbours: &mut self.neighbours,
-            audit: &mut self.audit_acc,
-        };
-        let (pairs, capped) = passes::interaction::run(&env, &consts, &view, &inputs, &fr, out);
-        self.times.interaction += t4.elapsed().as_secs_f64();
-        self.counters.shifting_capped += capped;
+        let pairs = passes::momentum::run(
+            &env,
+            &passes::momentum::Consts::new(p),
+            &view,
+            &inputs,
+            &fr,
+            &mut self.acc,
+            &mut self.neighbours,
+            &mut self.audit_acc,
+        );
+        self.times.momentum += t5.elapsed().as_secs_f64();
         self.last_frame = Some(*frame);
         pairs * self.fluid_passes
     }
@@ -490,27 +492,17 @@ impl Simulation {
         let p = &self.params;
         let env = env_of(&self.grid, self.kernel, &self.walls, p);
         let view = view_of(&self.pos, &self.vel, &self.rho, &self.mass, &self.sort);
-        let c = passes::continuity::Consts {
-            delta_h_c0: if p.diffusion == Diffusion::None {
-                0.0
-            } else {
-                (p.delta * p.h * p.c0) as f32
-            },
-            full_diffusion: p.diffusion == Diffusion::Full,
-            hydrostatic_scale: if p.diffusion == Diffusion::Hydrostatic {
-                (p.rho0 / (p.c0 * p.c0)) as f32
-            } else {
-                0.0
-            },
+        let inp = passes::continuity::Inputs {
+            wall_gradient: &self.wall_gradient,
+            grad_rho: &self.grad_rho,
+            shift: &self.shift,
         };
         let fr = self.last_frame_acc();
         passes::continuity::run(
             &env,
-            &c,
+            &passes::continuity::Consts::new(p),
             &view,
-            &self.gamma,
-            &self.wet,
-            &self.grad_rho,
+            &inp,
             &fr,
             &mut self.drho,
             &mut self.audit_rate,
@@ -542,31 +534,37 @@ impl Simulation {
         self.save_backup();
         let t1 = Instant::now();
         self.times.guards += (t1 - t0).as_secs_f64();
-        integrate::kick(dt, &mut self.vel, &self.acc);
-        if self.params.penetration_guard {
-            let fired = integrate::penetration_guard(
-                &self.grid,
-                &self.walls,
-                self.params.dr as f32,
-                dt,
-                &self.pos,
-                &self.sort.cell,
-                &mut self.vel,
-                &mut self.shift,
-            );
-            self.counters.penetration += fired;
-        }
         if self.params.energy_audit {
             self.audit_kick(dt);
         }
+        let b = integrate::kick_and_bounce(
+            &self.grid,
+            &self.walls,
+            self.params.penetration_guard,
+            dt,
+            self.params.dr as f32,
+            &self.pos,
+            &self.sort.cell,
+            &self.mass,
+            self.params.pivot,
+            &mut self.vel,
+            &mut self.acc,
+            &mut self.shift,
+        );
+        self.counters.penetration += b.fired;
+        self.audit.guard += b.work;
+        self.bounce_load = Loads {
+            force: b.force,
+            moment: b.moment,
+        };
         let t2 = Instant::now();
         self.continuity();
         let t3 = Instant::now();
         self.times.continuity += (t3 - t2).as_secs_f64();
         if self.params.energy_audit {
             self.audit_continuity(dt);
+            self.audit_shift_drift(dt);
         }
-        let frozen = self.params.freeze_positions;
         integrate::drift(
             dt,
             &mut self.pos,
@@ -574,7 +572,7 @@ impl Simulation {
             &self.vel,
             &self.shift,
             &self.drho,
-            !frozen,
+            !self.params.freeze_positions,
         );
         let t4 = Instant::now();
         self.times.integrate += (t4 - t3 + (t2 - t1)).as_secs_f64();
@@ -639,21 +637,21 @@ impl Simulation {
         for (a, x) in self.audit.momentum.iter_mut().zip(w) {
             *a += x;
         }
-        self.audit.guard += audit::guard_work(dt, &self.mass, b, &self.acc, &self.vel);
-        if !self.shift.is_empty() && !self.params.freeze_positions {
-            let fr = self.last_frame_acc();
-            let pos = &self.pos;
-            let sh = &self.shift;
-            let m = &self.mass;
-            self.audit.shifting_drift -= dt
-                * (0..pos.len())
-                    .into_par_iter()
-                    .map(|i| {
-                        let g = fr.at(pos[i], [0.0; 3]);
-                        m[i] as f64 * passes::dot(g, sh[i]) as f64
-                    })
-                    .sum::<f64>();
+    }
+
+    /// Audit of the drift: the body force's work on the shifting
+    /// displacement.
+    fn audit_shift_drift(&mut self, dt: f64) {
+        if self.shift.is_empty() || self.params.freeze_positions {
+            return;
         }
+        let fr = self.last_frame_acc();
+        let (pos, sh, m) = (&self.pos, &self.shift, &self.mass);
+        self.audit.shifting_drift -= dt
+            * (0..pos.len())
+                .into_par_iter()
+                .map(|i| m[i] as f64 * passes::dot(fr.at(pos[i], [0.0; 3]), sh[i]) as f64)
+                .sum::<f64>();
     }
 
     /// Audit of the continuity rates of this step.
@@ -795,35 +793,19 @@ impl Simulation {
         FrameAcc::new(&frame, self.params.gravity, self.params.pivot)
     }
 
-    /// Pressure force (+ no-slip shear) and moment about the pivot on the
-    /// tank, tank frame, at the current state.
+    /// Force and moment about the pivot on the tank, tank frame, at the
+    /// current state: the element pressures ([`passes::loads`]), the
+    /// reaction of the no-slip wall shear, and the wall bounce of the last
+    /// step.
     pub fn loads(&self) -> Loads {
         let p = &self.params;
-        let fr = self.last_frame_acc();
         let env = self.env();
         let view = self.view();
         let w = &self.walls;
         let o = p.pivot;
-        let (force, moment) = (0..w.len())
-            .into_par_iter()
-            .map(|e| {
-                // Blend with the wetness: dry walls carry the gas pressure p0,
-                // wetted ones the extrapolated p_b (unclamped, so the noise
-                // of p_b around p0 near the surface does not bias the loads).
-                let (pb, fill) = passes::wall_pressure::element(&env, &view, &fr, e);
-                let wet = passes::wall_pressure::load_wetness(fill);
-                let pb = p.p0 + wet as f64 * (pb as f64 - p.p0);
-                let c = w.centroid[e];
-                let s = w.area[e] as f64;
-                let f = [
-                    pb * w.normal[e][0] as f64 * s,
-                    pb * w.normal[e][1] as f64 * s,
-                    pb * w.normal[e][2] as f64 * s,
-                ];
-                (f, moment_of(c, o, f))
-            })
-            .reduce(|| ([0.0; 3], [0.0; 3]), add_pair);
-        let mut l = Loads { force, moment };
+        let mut p_b = vec![0f32; w.len()];
+        passes::loads::run(&env, &view, &mut p_b);
+        let (mut force, mut moment) = passes::loads::pressure_load(&env, &p_b, o);
         if p.wall == WallSlip::NoSlip {
             let mu = p.mu as f32;
             let (fs, ms) = (0..self.pos.len())
@@ -831,39 +813,43 @@ impl Simulation {
                 .map(|i| {
                     let x = self.pos[i];
                     let u = self.vel[i];
-                    let gam =
-                        passes::geometry::particle(&env, &self.wet, x, self.sort.cell[i]).gamma;
-                    let scale_i = self.mass[i] / ((p.rho0 as f32 + self.rho[i]) * gam);
+                    let v = (self.mass[i] / (p.rho0 as f32 + self.rho[i])) as f64;
                     let mut acc = ([0.0; 3], [0.0; 3]);
-                    self.grid.for_ranges(self.sort.cell[i], &w.start, |a, b| {
-                        for e in a..b {
-                            let r = passes::sub(w.centroid[e], x);
-                            let r2 = passes::dot(r, r);
-                            if r2 >= env.k.support2 {
-                                continue;
-                            }
-                            let n = w.normal[e];
-                            let un = passes::dot(u, n);
-                            let d = passes::dot(r, n).abs().max(env.dr);
-                            let ws = env.k.w(r2.sqrt()) * w.area[e];
-                            let k = 2.0 * mu * ws / d * scale_i;
-                            let f = [
-                                (k * (u[0] - un * n[0])) as f64,
-                                (k * (u[1] - un * n[1])) as f64,
-                                (k * (u[2] - un * n[2])) as f64,
-                            ];
-                            acc = add_pair(acc, (f, moment_of(w.centroid[e], o, f)));
-                        }
+                    passes::for_wall_neighbours(&env, x, self.sort.cell[i], |b, r, r2| {
+                        let ws = env.k.w(r2.sqrt()) * w.area[b];
+                        let s = passes::momentum::wall_shear(mu, u, w.normal[b], r, ws, env.dr);
+                        let f = [-v * s[0] as f64, -v * s[1] as f64, -v * s[2] as f64];
+                        acc = passes::loads::add_pair(
+                            acc,
+                            (f, passes::loads::moment_of(w.centroid[b], o, f)),
+                        );
                     });
                     acc
                 })
-                .reduce(|| ([0.0; 3], [0.0; 3]), add_pair);
-            for k in 0..3 {
-                l.force[k] += fs[k];
-                l.moment[k] += ms[k];
-            }
+                .reduce(|| ([0.0; 3], [0.0; 3]), passes::loads::add_pair);
+            (force, moment) = passes::loads::add_pair((force, moment), (fs, ms));
         }
-        l
+        let fr = self.last_frame_acc();
+        let support = (0..self.pos.len())
+            .into_par_iter()
+            .map(|i| {
+                let x = self.pos[i];
+                let a = passes::momentum::wall_support(
+                    self.gamma[i],
+                    &self.wall_moment[i],
+                    fr.at(x, [0.0; 3]),
+                );
+                let m = self.mass[i] as f64;
+                let f = [-m * a[0] as f64, -m * a[1] as f64, -m * a[2] as f64];
+                (f, passes::loads::moment_of(x, o, f))
+            })
+            .reduce(|| ([0.0; 3], [0.0; 3]), passes::loads::add_pair);
+        (force, moment) = passes::loads::add_pair((force, moment), support);
+        (force, moment) = passes::loads::add_pair(
+            (force, moment),
+            (self.bounce_load.force, self.bounce_load.moment),
+        );
+        Loads { force, moment }
     }
 
     /// Load on the tank from the fluid's momentum balance, tank frame:
@@ -887,9 +873,9 @@ impl Simulation {
                     m * (g[1] - self.acc[i][1]) as f64,
                     m * (g[2] - self.acc[i][2]) as f64,
                 ];
-                (f, moment_of(self.pos[i], o, f))
+                (f, passes::loads::moment_of(self.pos[i], o, f))
             })
-            .reduce(|| ([0.0; 3], [0.0; 3]), add_pair);
+            .reduce(|| ([0.0; 3], [0.0; 3]), passes::loads::add_pair);
         Loads { force, moment }
     }
 
@@ -982,15 +968,23 @@ impl Simulation {
         }
     }
 
-    /// Wall pressure per element from the last evaluation, with the
-    /// element's case-file index.
+    /// Values of the scene's probes at the current state (heights in m,
+    /// pressures in Pa), in the scene's order.
+    pub fn probe_values(&self) -> Vec<f64> {
+        crate::probes::values(
+            &self.probes,
+            &self.env(),
+            &self.view(),
+            &self.last_frame_acc(),
+        )
+    }
+
+    /// Pressure of each element at the current state, with the element's
+    /// case-file index.
     pub fn wall_pressure(&self) -> Vec<(u32, f32)> {
-        self.walls
-            .id
-            .iter()
-            .copied()
-            .zip(self.p_wall.iter().copied())
-            .collect()
+        let mut p_b = vec![0f32; self.walls.len()];
+        passes::loads::run(&self.env(), &self.view(), &mut p_b);
+        self.walls.id.iter().copied().zip(p_b).collect()
     }
 
     /// Shepard factors from the last evaluation, in the case file's order.
@@ -1011,22 +1005,6 @@ impl Simulation {
         self.continuity();
         self.to_case_order(&self.drho)
     }
-}
-
-fn moment_of(c: V3, o: [f64; 3], f: [f64; 3]) -> [f64; 3] {
-    let r = [c[0] as f64 - o[0], c[1] as f64 - o[1], c[2] as f64 - o[2]];
-    [
-        r[1] * f[2] - r[2] * f[1],
-        r[2] * f[0] - r[0] * f[2],
-        r[0] * f[1] - r[1] * f[0],
-    ]
-}
-
-fn add_pair(a: ([f64; 3], [f64; 3]), b: ([f64; 3], [f64; 3])) -> ([f64; 3], [f64; 3]) {
-    (
-        [a.0[0] + b.0[0], a.0[1] + b.0[1], a.0[2] + b.0[2]],
-        [a.1[0] + b.1[0], a.1[1] + b.1[1], a.1[2] + b.1[2]],
-    )
 }
 
 /// The passes' shared constants and geometry, from the fields they borrow

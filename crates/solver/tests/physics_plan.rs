@@ -11,40 +11,43 @@ fn sim(extra: &str) -> Result<Simulation, SolverError> {
     Simulation::new(&box_case(&s))
 }
 
+fn allocated(s: &Simulation, b: Buffer) -> usize {
+    s.buffers()
+        .iter()
+        .find(|x| x.0 == b)
+        .map(|x| x.1)
+        .unwrap_or(0)
+}
+
 #[test]
 fn no_surface_tension_no_shifting_no_buffers() {
-    // The symmetric pressure gradient does not need free-surface detection,
-    // so nothing asks for the renormalisation or the surface passes.
-    let s = sim(
-        "[physics]\nshifting = false\ndiffusion = \"simple\"\npressure_gradient = \"symmetric\"",
-    )
-    .unwrap();
+    // Without shifting, surface tension or an output that needs them,
+    // nothing asks for the renormalisation or the surface passes.
+    let s = sim("[physics]\nshifting = false\ndiffusion = \"simple\"").unwrap();
     let plan: &Plan = s.plan();
     plan.validate().unwrap();
     assert!(!plan.has_pass(PassKind::Renormalisation));
     assert!(!plan.has_pass(PassKind::Gradients));
+    assert!(!plan.has_pass(PassKind::Shifting));
     for b in [
         Buffer::Normal,
         Buffer::Shifting,
+        Buffer::ShiftWall,
         Buffer::Renormalisation,
         Buffer::Lambda,
         Buffer::FreeSurface,
         Buffer::DensityGradient,
-        Buffer::WallMoment,
     ] {
         assert!(!plan.has_buffer(b), "plan has {b:?}");
-        assert!(
-            !s.buffers().iter().any(|x| x.0 == b),
-            "simulation allocated {b:?}"
-        );
+        assert_eq!(allocated(&s, b), 0, "simulation allocated {b:?}");
     }
     assert!(!plan.passes.iter().any(|p| p
         .options
         .iter()
-        .any(|o| o == "surface_tension" || o == "shifting")));
+        .any(|o| o == "surface_tension" || o == "consistent_shifting")));
     // The plan is serialisable for run reports.
     let json = serde_json::to_string(plan).unwrap();
-    assert!(json.contains("interaction"));
+    assert!(json.contains("momentum"));
 }
 
 #[test]
@@ -54,56 +57,36 @@ fn default_scheme_plans_every_term() {
     for b in [
         Buffer::Normal,
         Buffer::Shifting,
+        Buffer::ShiftWall,
         Buffer::Renormalisation,
         Buffer::DensityGradient,
         Buffer::FreeSurface,
+        Buffer::Gamma,
     ] {
         assert!(plan.has_buffer(b), "missing {b:?}");
-        let n = s
-            .buffers()
-            .iter()
-            .find(|x| x.0 == b)
-            .map(|x| x.1)
-            .unwrap_or(0);
+        let n = allocated(&s, b);
         assert!(n >= s.n_particles(), "{b:?} allocated {n}");
     }
-    // Full diffusion without shifting or outputs, symmetric pressure
-    // gradient: L and G, no detection; the hydrostatic form needs no G.
-    let s =
-        sim("[physics]\ndiffusion = \"full\"\nshifting = false\npressure_gradient = \"symmetric\"")
-            .unwrap();
+    // Full diffusion without shifting or outputs: L and G, no detection;
+    // the hydrostatic form needs no G.
+    let s = sim("[physics]\ndiffusion = \"full\"\nshifting = false").unwrap();
     assert!(s.plan().has_buffer(Buffer::Renormalisation));
     assert!(s.plan().has_buffer(Buffer::DensityGradient));
     assert!(!s.plan().has_buffer(Buffer::FreeSurface));
     assert!(!s.plan().has_buffer(Buffer::Normal));
-    let s = sim(
-        "[physics]\ndiffusion = \"hydrostatic\"\nshifting = false\npressure_gradient = \"symmetric\"",
-    )
-    .unwrap();
+    let s = sim("[physics]\ndiffusion = \"hydrostatic\"\nshifting = false").unwrap();
     assert!(!s.plan().has_buffer(Buffer::DensityGradient));
     assert!(!s.plan().has_pass(PassKind::Gradients));
-    // The default (wall-tangential) and the hybrid pressure gradients need
-    // the free-surface flags, but not the normals (only shifting, surface
-    // tension or an output use them), and the interaction pass says which
-    // form it runs.
-    for (extra, option) in [
-        ("", "wall_tangential_pressure"),
-        ("\npressure_gradient = \"hybrid\"", "difference_pressure"),
-    ] {
-        let s = sim(&format!("[physics]\nshifting = false{extra}")).unwrap();
-        assert!(s.plan().has_buffer(Buffer::FreeSurface));
-        assert!(!s.plan().has_buffer(Buffer::Normal));
-        assert!(!s.plan().has_buffer(Buffer::Shifting));
-        let inter = s
-            .plan()
-            .passes
-            .iter()
-            .find(|p| p.kind == PassKind::Interaction)
-            .unwrap();
-        assert_eq!(inter.options, vec![option.to_string()], "{extra}");
-    }
-    // Without detection both fall back to the symmetric form.
-    let s = sim("[physics]\nshifting = false\nfree_surface = \"off\"").unwrap();
+    // Shifting without detection: no free-surface treatment, so the
+    // shifting pass reads neither flags nor normals.
+    let s = sim("[physics]\nfree_surface = \"off\"").unwrap();
+    let sh = s
+        .plan()
+        .passes
+        .iter()
+        .find(|p| p.kind == PassKind::Shifting)
+        .unwrap();
+    assert!(!sh.inputs.contains(&Buffer::FreeSurface));
     assert!(!s.plan().has_buffer(Buffer::FreeSurface));
 }
 

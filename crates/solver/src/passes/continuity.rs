@@ -1,117 +1,162 @@
-//! Continuity pass, with the δ term, divided by `gamma_i` (boundary-integral
-//! renormalisation, Ferrand et al. 2013):
+//! Continuity pass: the density rate of each particle, with the δ term and
+//! energy-conserving boundary integrals (the counterpart of the momentum
+//! pass's `2 p_i E_w`, see [`super::momentum`]):
 //!
 //! ```text
-//! drho/dt = [ -rho_i (sum_j (u_j - u_i).gradW V_j + sum_b (u_b - u_i).n_b W_ib s_b)
-//!             + delta h c0 sum_j psi_ij.gradW V_j ] / gamma_i,     u_b = 0 (tank frame)
+//! drho_i/dt = -rho_i [ sum_j (u_j - u_i) . gradW V_j + 2 (u_b - u_i) . E_w,i ]
+//!             + delta h c0 sum_j psi_ij . gradW V_j  (+ consistent shifting),   u_b = 0
 //! ```
 //!
 //! `psi_ij . grad_i W_ij = 2 F [(rho_j - rho_i) - (G_i + G_j).r_ij / 2]`
-//! (full form), without `G` (simple), or with `rho0 g_frame,i . r_ij / c0^2`
-//! in place of `(G_i + G_j).r_ij / 2` (hydrostatic, Fourtakas et al. 2019;
-//! `g_frame` taken at `r_i` with `u = 0`). No wall term for the diffusion (our
-//! choice: homogeneous Neumann for the non-hydrostatic part; the full form
-//! subtracts the linear part, so the truncated sum stays consistent). Wall
-//! elements are weighted by their wetness. Run with the half-step velocity
-//! of the leapfrog (see `integrate`).
+//! (full form, Antuono et al. 2012), without `G` (simple), or with
+//! `rho0 g_frame,i . r_ij / c0^2` in place of `(G_i + G_j).r_ij / 2`
+//! (hydrostatic, Fourtakas et al. 2019; `g_frame` at `r_i` with `u = 0`).
+//! The mirror image has the particle's own density and a mirrored density
+//! gradient, so the walls add no diffusion.
+//!
+//! Consistent shifting (Sun et al. 2019) transports the density with the
+//! particle velocity `u + du`:
+//! `-rho_i sum_j (du_j - du_i) . gradW V_j + sum_j (rho_j du_j + rho_i du_i) . gradW V_j`,
+//! the mirror image adding `2 rho_i du_i . E_w` (its `div(rho du)` part
+//! vanishes: the mirrored `du` has no normal flux).
+//!
+//! Run with the half-step velocity of the leapfrog (see `integrate`).
 
 use super::{Env, FluidView, FrameAcc, V3};
 use crate::audit::{RateTerm, RateTerms};
+use crate::params::Params;
 use rayon::prelude::*;
+use slosh_case::scene::Diffusion;
+
+/// [`Consts::diffusion`] code: no diffusive term.
+pub const DIFFUSION_NONE: u32 = 0;
+/// [`Consts::diffusion`] code: Molteni-Colagrossi form.
+pub const DIFFUSION_SIMPLE: u32 = 1;
+/// [`Consts::diffusion`] code: full renormalised form.
+pub const DIFFUSION_FULL: u32 = 2;
+/// [`Consts::diffusion`] code: hydrostatic form.
+pub const DIFFUSION_HYDROSTATIC: u32 = 3;
 
 /// Constants of the pass.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+#[repr(C)]
 pub struct Consts {
-    /// `delta h c0` (0 without diffusion).
+    /// `delta h c0`.
     pub delta_h_c0: f32,
-    /// Full (renormalised) δ form.
-    pub full_diffusion: bool,
-    /// `rho0 / c0^2` for the hydrostatic form (0 otherwise).
+    /// `rho0 / c0^2` (hydrostatic form).
     pub hydrostatic_scale: f32,
+    /// Diffusive term: one of the `DIFFUSION_*` codes.
+    pub diffusion: u32,
+    /// 1: consistent-shifting transport terms (needs the shifting velocity).
+    pub shifting: u32,
 }
 
-/// One particle.
+impl Consts {
+    /// From the resolved parameters.
+    pub fn new(p: &Params) -> Consts {
+        let diffusion = match p.diffusion {
+            Diffusion::None => DIFFUSION_NONE,
+            Diffusion::Simple => DIFFUSION_SIMPLE,
+            Diffusion::Full => DIFFUSION_FULL,
+            Diffusion::Hydrostatic => DIFFUSION_HYDROSTATIC,
+        };
+        Consts {
+            delta_h_c0: (p.delta * p.h * p.c0) as f32,
+            hydrostatic_scale: (p.rho0 / (p.c0 * p.c0)) as f32,
+            diffusion,
+            shifting: p.shifting as u32,
+        }
+    }
+}
+
+/// Per-particle inputs besides the fluid state.
+#[derive(Clone, Copy)]
+pub struct Inputs<'a> {
+    /// `E_w = sum_b W n s`.
+    pub wall_gradient: &'a [V3],
+    /// Renormalised density gradients (full form only).
+    pub grad_rho: &'a [V3],
+    /// Shifting velocities (consistent shifting only).
+    pub shift: &'a [V3],
+}
+
+/// Density rate of particle `i`; with `audit`, also its terms.
 #[inline]
-#[allow(clippy::too_many_arguments)]
 pub fn particle(
     env: &Env,
     c: &Consts,
     f: &FluidView,
-    gamma: &[f32],
-    wet: &[f32],
-    grad_rho: &[V3],
+    inp: &Inputs,
     fr: &FrameAcc,
     i: usize,
     audit: Option<&mut RateTerms>,
 ) -> f32 {
     let xi = f.pos[i];
-    // `rho0 g_frame / c0^2`: the hydrostatic density gradient (zero unless
-    // the hydrostatic form is on).
-    let gh = if c.hydrostatic_scale > 0.0 {
+    let ui = f.vel[i];
+    let drho_i = f.rho[i];
+    let rho_i = env.rho0 + drho_i;
+    let full = c.diffusion == DIFFUSION_FULL;
+    let hydro = c.diffusion == DIFFUSION_HYDROSTATIC;
+    let shifting = c.shifting != 0;
+    // `rho0 g_frame / c0^2`: the hydrostatic density gradient.
+    let gh = if hydro {
         super::scale(c.hydrostatic_scale, fr.at(xi, [0.0; 3]))
     } else {
         [0.0; 3]
     };
-    let ui = f.vel[i];
-    let drho_i = f.rho[i];
-    let gi = if c.full_diffusion {
-        grad_rho[i]
-    } else {
-        [0.0; 3]
-    };
+    let gi = if full { inp.grad_rho[i] } else { [0.0; 3] };
+    let dui = if shifting { inp.shift[i] } else { [0.0; 3] };
     let mut div = 0f32;
-    let mut divw = 0f32;
     let mut dif = 0f32;
-    env.grid.for_ranges(f.cell[i], f.start, |s, e| {
-        for j in s..e {
-            let r = super::sub(f.pos[j], xi);
-            let r2 = super::dot(r, r);
-            if r2 >= env.k.support2 || j == i {
-                continue;
-            }
-            let fv = env.k.f(r2.sqrt()) * f.mass[j] / (env.rho0 + f.rho[j]);
-            div += super::dot(super::sub(f.vel[j], ui), r) * fv;
-            let mut d = f.rho[j] - drho_i;
-            if c.full_diffusion {
-                let gj = grad_rho[j];
-                d -= 0.5
-                    * ((gi[0] + gj[0]) * r[0] + (gi[1] + gj[1]) * r[1] + (gi[2] + gj[2]) * r[2]);
-            } else if c.hydrostatic_scale > 0.0 {
-                d -= super::dot(gh, r);
-            }
-            dif += 2.0 * d * fv;
+    let mut div_du = 0f32;
+    let mut div_rho_du = 0f32;
+    super::for_fluid_neighbours(env, f, i, |j, r, r2| {
+        let rho_j = env.rho0 + f.rho[j];
+        let fv = env.k.f(r2.sqrt()) * f.mass[j] / rho_j;
+        div += super::dot(super::sub(f.vel[j], ui), r) * fv;
+        let mut d = f.rho[j] - drho_i;
+        if full {
+            let gj = inp.grad_rho[j];
+            d -= 0.5 * ((gi[0] + gj[0]) * r[0] + (gi[1] + gj[1]) * r[1] + (gi[2] + gj[2]) * r[2]);
+        } else if hydro {
+            d -= super::dot(gh, r);
+        }
+        dif += 2.0 * d * fv;
+        if shifting {
+            let a = super::dot(inp.shift[j], r) * fv;
+            let b = super::dot(dui, r) * fv;
+            div_du += a - b;
+            div_rho_du += rho_j * a + rho_i * b;
         }
     });
-    let w = env.walls;
-    env.grid.for_ranges(f.cell[i], &w.start, |s, e| {
-        for b in s..e {
-            let r = super::sub(w.centroid[b], xi);
-            let r2 = super::dot(r, r);
-            if r2 >= env.k.support2 {
-                continue;
-            }
-            divw -= super::dot(ui, w.normal[b]) * env.k.w(r2.sqrt()) * w.area[b] * wet[b];
-        }
-    });
-    let rho_i = env.rho0 + drho_i;
+    let ew = inp.wall_gradient[i];
+    let compression = -rho_i * div;
+    let compression_wall = 2.0 * rho_i * super::dot(ui, ew);
+    let diffusion = if c.diffusion == DIFFUSION_NONE {
+        0.0
+    } else {
+        c.delta_h_c0 * dif
+    };
+    let transport = if shifting {
+        -rho_i * div_du + div_rho_du + 2.0 * rho_i * super::dot(dui, ew)
+    } else {
+        0.0
+    };
     if let Some(t) = audit {
-        *t = [0.0; crate::audit::N_RATE];
-        t[RateTerm::CompressionFluid as usize] = -rho_i * div / gamma[i];
-        t[RateTerm::CompressionWall as usize] = -rho_i * divw / gamma[i];
-        t[RateTerm::Diffusion as usize] = c.delta_h_c0 * dif / gamma[i];
+        t[RateTerm::CompressionFluid as usize] = compression;
+        t[RateTerm::CompressionWall as usize] = compression_wall;
+        t[RateTerm::Diffusion as usize] = diffusion;
+        t[RateTerm::Shifting as usize] = transport;
     }
-    (-rho_i * (div + divw) + c.delta_h_c0 * dif) / gamma[i]
+    compression + compression_wall + diffusion + transport
 }
 
-/// All particles.
-#[allow(clippy::too_many_arguments)]
+/// All particles. `audit` empty: no audit.
 pub fn run(
     env: &Env,
     c: &Consts,
     f: &FluidView,
-    gamma: &[f32],
-    wet: &[f32],
-    grad_rho: &[V3],
+    inp: &Inputs,
     fr: &FrameAcc,
     drho: &mut [f32],
     audit: &mut [RateTerms],
@@ -119,11 +164,11 @@ pub fn run(
     if audit.is_empty() {
         drho.par_iter_mut()
             .enumerate()
-            .for_each(|(i, d)| *d = particle(env, c, f, gamma, wet, grad_rho, fr, i, None));
+            .for_each(|(i, d)| *d = particle(env, c, f, inp, fr, i, None));
     } else {
         (drho, audit)
             .into_par_iter()
             .enumerate()
-            .for_each(|(i, (d, t))| *d = particle(env, c, f, gamma, wet, grad_rho, fr, i, Some(t)));
+            .for_each(|(i, (d, t))| *d = particle(env, c, f, inp, fr, i, Some(t)));
     }
 }

@@ -61,29 +61,22 @@ pub fn particle(
     let two_h2 = 2.0 * h * h;
     let h2 = h * h;
     let mut occupied = false;
-    env.grid.for_ranges(f.cell[i], f.start, |s, e| {
-        for j in s..e {
-            let r = super::sub(f.pos[j], xi);
-            let r2 = super::dot(r, r);
-            if r2 >= env.k.support2 || j == i {
-                continue;
-            }
-            let v = f.mass[j] / (env.rho0 + f.rho[j]);
-            let fv = env.k.f(r2.sqrt()) * v;
-            if want_g {
-                super::axpy(&mut gsum, (f.rho[j] - rhoi) * fv, r);
-            }
-            if let Some(sf) = fs {
-                super::axpy(&mut lsum, -(sf.lambda[j] - lam_i) * fv, r);
-                if candidate && !occupied {
-                    if r2 >= two_h2 {
-                        let d = super::sub(f.pos[j], target);
-                        occupied = super::dot(d, d) < h2;
-                    } else {
-                        // angle(r, n) < pi/4  <=>  r.n > |r| cos(pi/4)
-                        let rn = super::dot(r, n_c);
-                        occupied = rn > 0.0 && rn * rn > 0.5 * r2;
-                    }
+    super::for_fluid_neighbours(env, f, i, |j, r, r2| {
+        let v = f.mass[j] / (env.rho0 + f.rho[j]);
+        let fv = env.k.f(r2.sqrt()) * v;
+        if want_g {
+            super::axpy(&mut gsum, (f.rho[j] - rhoi) * fv, r);
+        }
+        if let Some(sf) = fs {
+            super::axpy(&mut lsum, -(sf.lambda[j] - lam_i) * fv, r);
+            if candidate && !occupied {
+                if r2 >= two_h2 {
+                    let d = super::sub(f.pos[j], target);
+                    occupied = super::dot(d, d) < h2;
+                } else {
+                    // angle(r, n) < pi/4  <=>  r.n > |r| cos(pi/4)
+                    let rn = super::dot(r, n_c);
+                    occupied = rn > 0.0 && rn * rn > 0.5 * r2;
                 }
             }
         }

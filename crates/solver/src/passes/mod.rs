@@ -11,9 +11,10 @@
 pub mod continuity;
 pub mod geometry;
 pub mod gradients;
-pub mod interaction;
+pub mod loads;
+pub mod momentum;
 pub mod renorm;
-pub mod wall_pressure;
+pub mod shifting;
 
 use crate::kernel::Kernel;
 use crate::neighbours::Grid;

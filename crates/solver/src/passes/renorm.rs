@@ -9,7 +9,8 @@
 use super::{sym_inverse_or_identity, sym_min_eigenvalue, Env, FluidView, Sym, V3};
 use rayon::prelude::*;
 
-/// Smallest `det B` for which `B` is inverted (bulk: `det B ~ 1`).
+/// Smallest `det B / (tr B / 3)^3` for which `B` is inverted (1 for an
+/// isotropic `B`).
 pub const MIN_DET: f32 = 0.05;
 
 /// Inputs of the free-surface part, per particle.
@@ -36,39 +37,26 @@ pub struct RenormOut {
 
 /// One particle; returns also its fluid pair count.
 #[inline]
-pub fn particle(
-    env: &Env,
-    f: &FluidView,
-    gamma: &[f32],
-    i: usize,
-    wp: Option<&WallParts>,
-) -> (RenormOut, u32) {
-    let xi = f.pos[i];
+pub fn particle(env: &Env, f: &FluidView, i: usize, wp: Option<&WallParts>) -> (RenormOut, u32) {
     let mut b = [0f32; 6];
     let mut nu = [0f32; 3];
     let mut pairs = 0u32;
-    env.grid.for_ranges(f.cell[i], f.start, |s, e| {
-        for j in s..e {
-            let r = super::sub(f.pos[j], xi);
-            let r2 = super::dot(r, r);
-            if r2 >= env.k.support2 || j == i {
-                continue;
-            }
-            pairs += 1;
-            let v = f.mass[j] / (env.rho0 + f.rho[j]);
-            let fv = env.k.f(r2.sqrt()) * v;
-            b[0] += r[0] * r[0] * fv;
-            b[1] += r[1] * r[1] * fv;
-            b[2] += r[2] * r[2] * fv;
-            b[3] += r[0] * r[1] * fv;
-            b[4] += r[0] * r[2] * fv;
-            b[5] += r[1] * r[2] * fv;
-            super::axpy(&mut nu, fv, r);
-        }
+    super::for_fluid_neighbours(env, f, i, |j, r, r2| {
+        pairs += 1;
+        let v = f.mass[j] / (env.rho0 + f.rho[j]);
+        let fv = env.k.f(r2.sqrt()) * v;
+        b[0] += r[0] * r[0] * fv;
+        b[1] += r[1] * r[1] * fv;
+        b[2] += r[2] * r[2] * fv;
+        b[3] += r[0] * r[1] * fv;
+        b[4] += r[0] * r[2] * fv;
+        b[5] += r[1] * r[2] * fv;
+        super::axpy(&mut nu, fv, r);
     });
-    // B ~ gamma I next to walls: the conditioning threshold scales with gamma^3.
-    let gi = gamma[i];
-    let l = sym_inverse_or_identity(&b, MIN_DET * gi * gi * gi);
+    // B ~ gamma I next to walls, with gamma ~ tr(B) / 3: the conditioning
+    // threshold is relative to that scale.
+    let t = (b[0] + b[1] + b[2]) / 3.0;
+    let l = sym_inverse_or_identity(&b, MIN_DET * t * t * t);
     let (lambda, cand) = match wp {
         Some(w) => {
             let g = w.gamma[i];
@@ -98,7 +86,6 @@ pub fn particle(
 pub fn run(
     env: &Env,
     f: &FluidView,
-    gamma: &[f32],
     wp: Option<WallParts>,
     l: &mut [Sym],
     lambda: &mut [f32],
@@ -109,7 +96,7 @@ pub fn run(
             .into_par_iter()
             .enumerate()
             .map(|(i, (l, la, c))| {
-                let (o, n) = particle(env, f, gamma, i, Some(&w));
+                let (o, n) = particle(env, f, i, Some(&w));
                 *l = o.l;
                 *la = o.lambda;
                 *c = o.cand;
@@ -120,7 +107,7 @@ pub fn run(
             .par_iter_mut()
             .enumerate()
             .map(|(i, l)| {
-                let (o, n) = particle(env, f, gamma, i, None);
+                let (o, n) = particle(env, f, i, None);
                 *l = o.l;
                 n as u64
             })

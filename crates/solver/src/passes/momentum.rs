@@ -1,0 +1,263 @@
+//! Momentum pass: the acceleration of each particle, with energy-conserving
+//! boundary integrals (the wall as a mirror image of the particle, as in
+//! Cercos-Pita's conservative BI; docs/solver.md):
+//!
+//! ```text
+//! du_i/dt = g_frame - [ sum_j (p_i + p_j) gradW V_j + 2 p_i E_w,i ] / rho_i
+//!           + mu K sum_j pi_ij gradW V_j / rho_i        pi_ij = u_ij . r_ij / (r^2 + 0.01 h^2)
+//!           + a_wall shear (no-slip) + a_ST + a_shift
+//! ```
+//!
+//! `E_w,i = sum_b W_ib n_b s_b` comes from the geometry pass. The pair
+//! `2 p_i E_w` here and `2 rho_i u_i . E_w` in the continuity pass are the
+//! mirror image's `(p_i + p_i')` and `(u_i' - u_i)` with `p_i' = p_i`:
+//! their work cancels exactly, as the fluid pairs' does, so the pressure
+//! and density exchange no energy with the walls. The force the walls
+//! exert, `-2 p_i E_w,i V_i`, is exactly what the loads integrate.
+//!
+//! - Wall support: the mirror image of the particle carries its pressure
+//!   but not the hydrostatic gradient the real mirror image of the liquid
+//!   would have, so next to a wall the fluid sum supports only `B_i` of the
+//!   weight (`B_i = sum_j r_ij (x) gradW V_j`, `1/2` on a flat wall), and a
+//!   still liquid would sink along the walls. The missing part of a linear
+//!   pressure field `p_i + rho_i g . r` is `(I - B_i) rho_i g`; with the
+//!   continuum identity `B_i + M_i = gamma_i I` (`M_i = sum_b (r_b - r_i) (x) n_b W s`,
+//!   symmetric part, and the geometric Shepard factor `gamma_i`, both from
+//!   the geometry pass, so that only the walls count, not the free surface)
+//!   it is `a_W = -[(1 - gamma_i) I + M_i] g_frame,i`, with `g_frame` at rest
+//!   (no Coriolis term). It depends on the position only, never on the
+//!   pressure or the velocity, so it exchanges no energy with the acoustics;
+//!   its reaction is part of the loads ([`wall_support`]).
+//! - No-slip walls add `sum_b 2 mu (u_b - u_i)_t W_ib s_b / (rho_i max(|r_ib . n_b|, dr))`
+//!   ([`wall_shear`]); free-slip walls exert no tangential stress.
+//! - Surface tension (when `sigma > 0`; continuum surface force as in
+//!   Morris 2000): `a_ST = -(sigma / rho_i) (div n)_i |c_i| n_i`, with
+//!   `(div n)_i = sum_j (n_j - n_i).(L_i gradW) V_j` and the colour gradient
+//!   `c_i = sum_j gradW V_j + E_w,i` as the surface delta.
+//! - Consistent shifting (Sun et al. 2019): `a_shift = div(u (x) du) - u div(du)`,
+//!   `sum_j [u_j (du_j . gradW) + u_i (du_i . gradW)] V_j - u_i sum_j (du_j - du_i) . gradW V_j`,
+//!   with the mirror image's part `2 (du_i . E_w) (u_i + (u_i . e) e)`,
+//!   `e = E_w / |E_w|` (exact for a flat wall).
+
+use super::{Env, FluidView, FrameAcc, Sym, V3};
+use crate::audit::{AccTerm, AccTerms};
+use crate::params::{Params, VISCOUS_K};
+use rayon::prelude::*;
+use slosh_case::scene::WallSlip;
+
+/// Constants of the pass.
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+#[repr(C)]
+pub struct Consts {
+    /// `mu K`.
+    pub mu_k: f32,
+    /// `mu` of the no-slip wall shear (0 with free-slip walls).
+    pub mu_wall: f32,
+    /// Surface tension coefficient (0: off).
+    pub sigma: f32,
+    /// 1: consistent-shifting transport terms (needs the shifting velocity).
+    pub shifting: u32,
+}
+
+impl Consts {
+    /// From the resolved parameters.
+    pub fn new(p: &Params) -> Consts {
+        Consts {
+            mu_k: (p.mu * VISCOUS_K) as f32,
+            mu_wall: if p.wall == WallSlip::NoSlip {
+                p.mu as f32
+            } else {
+                0.0
+            },
+            sigma: p.sigma as f32,
+            shifting: p.shifting as u32,
+        }
+    }
+}
+
+/// Per-particle inputs besides the fluid state.
+#[derive(Clone, Copy)]
+pub struct Inputs<'a> {
+    /// `E_w = sum_b W n s`.
+    pub wall_gradient: &'a [V3],
+    /// Geometric Shepard factors.
+    pub gamma: &'a [f32],
+    /// Wall moments `M` (symmetric part).
+    pub wall_moment: &'a [Sym],
+    /// Shifting velocities (consistent shifting only).
+    pub shift: &'a [V3],
+    /// Unit surface normals (surface tension only).
+    pub normal: &'a [V3],
+    /// Renormalisation matrices `L` (surface tension only).
+    pub l: &'a [Sym],
+}
+
+/// Tangential wall shear of a no-slip element on a particle moving at `u`
+/// relative to the wall: the acceleration times `rho_i`,
+/// `-2 mu u_t W s / max(|r . n|, dr)`, with `ws = W_ib s_b`, `r = r_b - r_i`.
+/// The loads take its reaction from here too.
+#[inline(always)]
+pub fn wall_shear(mu: f32, u: V3, n: V3, r: V3, ws: f32, dr: f32) -> V3 {
+    let un = super::dot(u, n);
+    let d = super::dot(r, n).abs().max(dr);
+    let k = -2.0 * mu * ws / d;
+    [
+        k * (u[0] - un * n[0]),
+        k * (u[1] - un * n[1]),
+        k * (u[2] - un * n[2]),
+    ]
+}
+
+/// The wall support `a_W = -[(1 - gamma) I + M] g` of a particle with
+/// Shepard factor `gamma` and wall moment `M` under the frame gravity `g`
+/// (see the module docs); the tank feels `-m a_W`.
+#[inline(always)]
+pub fn wall_support(gamma: f32, m: &Sym, g: V3) -> V3 {
+    let mg = super::sym_mul(m, g);
+    let k = 1.0 - gamma;
+    [
+        -(k * g[0] + mg[0]),
+        -(k * g[1] + mg[1]),
+        -(k * g[2] + mg[2]),
+    ]
+}
+
+/// Acceleration and fluid-neighbour count of particle `i`; with `audit`,
+/// also the term accelerations.
+#[inline]
+pub fn particle(
+    env: &Env,
+    c: &Consts,
+    f: &FluidView,
+    inp: &Inputs,
+    fr: &FrameAcc,
+    i: usize,
+    audit: Option<&mut AccTerms>,
+) -> (V3, u32) {
+    let xi = f.pos[i];
+    let ui = f.vel[i];
+    let rho_i = env.rho0 + f.rho[i];
+    let p_i = env.pressure(f.rho[i]);
+    let st = c.sigma > 0.0;
+    let shifting = c.shifting != 0;
+    let dui = if shifting { inp.shift[i] } else { [0.0; 3] };
+    let ni = if st { inp.normal[i] } else { [0.0; 3] };
+    let li = if st { inp.l[i] } else { super::SYM_I };
+    let h2_eps = 0.01 * env.k.h * env.k.h;
+    let mut accp = [0f32; 3];
+    let mut vis = [0f32; 3];
+    let mut col = [0f32; 3];
+    let mut divn = 0f32;
+    let mut tr = [0f32; 3];
+    let mut div_du = 0f32;
+    let mut nb = 0u32;
+    super::for_fluid_neighbours(env, f, i, |j, r, r2| {
+        nb += 1;
+        let fv = env.k.f(r2.sqrt()) * f.mass[j] / (env.rho0 + f.rho[j]);
+        let p_j = env.pressure(f.rho[j]);
+        super::axpy(&mut accp, (p_i + p_j) * fv, r);
+        let du = super::sub(f.vel[j], ui);
+        super::axpy(&mut vis, super::dot(du, r) / (r2 + h2_eps) * fv, r);
+        if st {
+            super::axpy(&mut col, fv, r);
+            let lr = super::sym_mul(&li, r);
+            divn += super::dot(super::sub(inp.normal[j], ni), lr) * fv;
+        }
+        if shifting {
+            let duj = inp.shift[j];
+            let uj = f.vel[j];
+            let a = super::dot(duj, r) * fv;
+            let b = super::dot(dui, r) * fv;
+            for k in 0..3 {
+                tr[k] += uj[k] * a + ui[k] * b;
+            }
+            div_du += a - b;
+        }
+    });
+    let ew = inp.wall_gradient[i];
+    let accw = super::scale(2.0 * p_i, ew);
+    let mut shear = [0f32; 3];
+    if c.mu_wall > 0.0 {
+        let w = env.walls;
+        super::for_wall_neighbours(env, xi, f.cell[i], |b, r, r2| {
+            let ws = env.k.w(r2.sqrt()) * w.area[b];
+            let s = wall_shear(c.mu_wall, ui, w.normal[b], r, ws, env.dr);
+            super::axpy(&mut shear, 1.0, s);
+        });
+    }
+    let inv_rho = 1.0 / rho_i;
+    let g = fr.at(xi, ui);
+    let a_w = wall_support(inp.gamma[i], &inp.wall_moment[i], fr.at(xi, [0.0; 3]));
+    let mut acc = [0f32; 3];
+    let mut a_vis = [0f32; 3];
+    for k in 0..3 {
+        a_vis[k] = (c.mu_k * vis[k] + shear[k]) * inv_rho;
+        acc[k] = g[k] - (accp[k] + accw[k]) * inv_rho + a_w[k] + a_vis[k];
+    }
+    let mut a_st = [0f32; 3];
+    if st {
+        let cc = [col[0] + ew[0], col[1] + ew[1], col[2] + ew[2]];
+        a_st = super::scale(-c.sigma * inv_rho * divn * super::dot(cc, cc).sqrt(), ni);
+        super::axpy(&mut acc, 1.0, a_st);
+    }
+    let mut a_sh = [0f32; 3];
+    if shifting {
+        // The mirror image's part, flat-wall form.
+        let e2 = super::dot(ew, ew);
+        if e2 > 0.0 {
+            let un = super::dot(ui, ew) / e2;
+            let k = 2.0 * super::dot(dui, ew);
+            for m in 0..3 {
+                tr[m] += k * (ui[m] + un * ew[m]);
+            }
+        }
+        for k in 0..3 {
+            a_sh[k] = tr[k] - ui[k] * div_du;
+        }
+        super::axpy(&mut acc, 1.0, a_sh);
+    }
+    if let Some(t) = audit {
+        *t = [[0.0; 3]; crate::audit::N_ACC];
+        t[AccTerm::PressureFluid as usize] = super::scale(-inv_rho, accp);
+        t[AccTerm::PressureWall as usize] = super::scale(-inv_rho, accw);
+        t[AccTerm::WallSupport as usize] = a_w;
+        t[AccTerm::Viscous as usize] = a_vis;
+        t[AccTerm::SurfaceTension as usize] = a_st;
+        t[AccTerm::Frame as usize] = g;
+        t[AccTerm::Shifting as usize] = a_sh;
+    }
+    (acc, nb)
+}
+
+/// All particles; returns the fluid pairs visited. `audit` empty: no
+/// audit.
+pub fn run(
+    env: &Env,
+    c: &Consts,
+    f: &FluidView,
+    inp: &Inputs,
+    fr: &FrameAcc,
+    acc: &mut [V3],
+    neighbours: &mut [u32],
+    audit: &mut [AccTerms],
+) -> u64 {
+    if audit.is_empty() {
+        (acc, neighbours)
+            .into_par_iter()
+            .enumerate()
+            .map(|(i, (a, n))| {
+                (*a, *n) = particle(env, c, f, inp, fr, i, None);
+                *n as u64
+            })
+            .sum()
+    } else {
+        (acc, neighbours, audit)
+            .into_par_iter()
+            .enumerate()
+            .map(|(i, (a, n, t))| {
+                (*a, *n) = particle(env, c, f, inp, fr, i, Some(t));
+                *n as u64
+            })
+            .sum()
+    }
+}
