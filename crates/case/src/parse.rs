@@ -971,6 +971,28 @@ mod tests {
         s.validate().unwrap();
     }
 
+    #[test]
+    fn an_empty_table_is_an_absent_table() {
+        let empty = "[resolution]\n[fluid]\n[physics]\n[motion]\n[output]\n[time]\n[guards]\n";
+        assert_eq!(
+            parse(&format!("{MINIMAL}{empty}")).unwrap(),
+            parse(MINIMAL).unwrap()
+        );
+        let mesh = "[tank]\nshape = \"mesh\"\npath = \"t.stl\"\n[fill]\nlevel = 0\n";
+        let s = parse(mesh).unwrap();
+        let t = parse(&mesh.replace("t.stl\"", "t.stl\"\ntransform = {}")).unwrap();
+        assert_eq!(s, t);
+        // A key left out of a written table takes the section's default.
+        let s = parse(&format!("{MINIMAL}[fluid]\nrho0 = 800\n")).unwrap();
+        assert_eq!(
+            s.fluid,
+            crate::scene::Fluid {
+                rho0: 800.0,
+                ..Default::default()
+            }
+        );
+    }
+
     fn syntax_at(text: &str) -> (usize, usize, String) {
         match parse(text) {
             Err(SceneError::Syntax {

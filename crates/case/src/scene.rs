@@ -5,6 +5,10 @@
 //! field once; keep the two in step (a test checks that every field named
 //! here appears there).
 //!
+//! A section whose every field is optional carries `#[serde(default)]`, so
+//! its `impl Default` is the one place its default values are written: an
+//! absent table and an absent key take the same value.
+//!
 //! Frame: the tank frame. Analytic tanks are centred on the origin,
 //! horizontal cylinders lie along `x`, `z` is up. Motion rotates and
 //! translates the tank frame relative to the world; at `t = 0` the two
@@ -186,15 +190,12 @@ pub enum LengthUnit {
 
 /// An affine transform of a mesh.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct Transform {
-    #[serde(default = "one")]
     /// Uniform scale factor.
     pub scale: f64,
-    #[serde(default)]
     /// Rotation angles about x, y, z (degrees), applied in that order.
     pub rotate_deg: [f64; 3],
-    #[serde(default)]
     /// Translation (m).
     pub translate: [f64; 3],
 }
@@ -209,27 +210,19 @@ impl Default for Transform {
     }
 }
 
-fn one() -> f64 {
-    1.0
-}
-
 /// The fill: exactly one of `level` and `fraction`; or a `region` box
 /// (`region_min` and `region_max`), optionally cut at a `level`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct Fill {
     /// Height `z` of the free surface in the tank frame (m).
-    #[serde(default)]
     pub level: Option<f64>,
     /// Liquid volume over tank volume, in (0, 1).
-    #[serde(default)]
     pub fraction: Option<f64>,
     /// Lower corner of the box the liquid is restricted to (tank frame, m),
     /// e.g. a dam-break water column. Given together with `region_max`.
-    #[serde(default)]
     pub region_min: Option<[f64; 3]>,
     /// Upper corner of the liquid box (tank frame, m).
-    #[serde(default)]
     pub region_max: Option<[f64; 3]>,
 }
 
@@ -250,8 +243,13 @@ pub struct Obstacle {
 }
 
 /// Particle spacing: exactly one of `dr` and `particles_across_depth`.
+///
+/// The two spacing rules take no value from [`Resolution::default`] when
+/// the table is written: a table that gives `dr` has no
+/// `particles_across_depth`. A table that gives neither keeps the default
+/// rule, as an absent table does (see [`Scene::from_toml_str`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct Resolution {
     /// Initial particle spacing (m).
     #[serde(default)]
@@ -264,21 +262,11 @@ pub struct Resolution {
     #[serde(default)]
     pub particles_across_depth: Option<f64>,
     /// Smoothing length over spacing, `h / dr`.
-    #[serde(default = "default_h_over_dr")]
     pub h_over_dr: f64,
     /// Largest boundary-element edge, as a multiple of `dr`.
-    #[serde(default = "one")]
     pub element_size: f64,
     /// Refuse cases whose estimated memory exceeds this many MiB.
-    #[serde(default = "default_memory_mib")]
     pub memory_budget_mib: f64,
-}
-
-fn default_h_over_dr() -> f64 {
-    2.0
-}
-fn default_memory_mib() -> f64 {
-    8192.0
 }
 
 impl Default for Resolution {
@@ -288,40 +276,27 @@ impl Default for Resolution {
             particles_across_depth: Some(15.0),
             h_over_dr: 2.0,
             element_size: 1.0,
-            memory_budget_mib: default_memory_mib(),
+            memory_budget_mib: 8192.0,
         }
     }
 }
 
 /// Liquid properties.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct Fluid {
     /// Reference density (kg/m^3).
-    #[serde(default = "default_rho0")]
     pub rho0: f64,
     /// Dynamic viscosity (Pa s).
-    #[serde(default = "default_mu")]
     pub viscosity: f64,
     /// Surface tension coefficient (N/m); 0 switches the term off.
-    #[serde(default)]
     pub surface_tension: f64,
     /// Sound speed (m/s); default `10 max(u_max, sqrt(|g| H))`.
-    #[serde(default)]
     pub sound_speed: Option<f64>,
     /// Expected maximum flow speed (m/s), used for the default sound speed.
-    #[serde(default)]
     pub u_max: Option<f64>,
     /// Background pressure `p0` of the equation of state (Pa).
-    #[serde(default)]
     pub background_pressure: f64,
-}
-
-fn default_rho0() -> f64 {
-    1000.0
-}
-fn default_mu() -> f64 {
-    1.0e-3
 }
 
 impl Default for Fluid {
@@ -402,52 +377,37 @@ pub enum Switch {
 
 /// Switches and constants of the scheme.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct Physics {
-    #[serde(default)]
     /// Which diffusive term the continuity equation uses.
     pub diffusion: Diffusion,
     /// δ of the diffusive term.
-    #[serde(default = "default_delta")]
     pub delta: f64,
     /// Artificial viscosity α; the viscosity used is
     /// `max(mu, alpha rho0 h c0 / 10)`.
-    #[serde(default = "default_alpha")]
     pub alpha: f64,
     /// Particle shifting (Sun et al. 2019).
-    #[serde(default = "yes")]
     pub shifting: bool,
     /// Free-surface detection.
-    #[serde(default)]
     pub free_surface: Switch,
     /// Form of the pressure gradient.
-    #[serde(default)]
     pub pressure_gradient: PressureGradient,
-    #[serde(default)]
     /// Wall condition.
     pub wall: WallSlip,
     /// Remove the approaching normal velocity of particles about to cross a wall.
-    #[serde(default = "yes")]
     pub penetration_guard: bool,
-}
-
-fn default_delta() -> f64 {
-    0.1
-}
-fn default_alpha() -> f64 {
-    0.01
 }
 
 impl Default for Physics {
     fn default() -> Self {
         Physics {
-            diffusion: Diffusion::Full,
+            diffusion: Diffusion::default(),
             delta: 0.1,
             alpha: 0.01,
             shifting: true,
-            free_surface: Switch::Auto,
-            pressure_gradient: PressureGradient::WallTangential,
-            wall: WallSlip::FreeSlip,
+            free_surface: Switch::default(),
+            pressure_gradient: PressureGradient::default(),
+            wall: WallSlip::default(),
             penetration_guard: true,
         }
     }
@@ -456,19 +416,15 @@ impl Default for Physics {
 /// Prescribed motion of the tank. Rotation and translation may be combined;
 /// a table replaces both.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct Motion {
     /// Point the rotation axis passes through, and about which moments are
     /// reported (tank frame, m).
-    #[serde(default)]
     pub pivot: [f64; 3],
-    #[serde(default)]
     /// Harmonic rotation about an axis through the pivot.
     pub rotation: Option<Rotation>,
-    #[serde(default)]
     /// Harmonic translation.
     pub translation: Option<Translation>,
-    #[serde(default)]
     /// Motion read from a CSV table (replaces rotation and translation).
     pub table: Option<MotionTable>,
 }
@@ -531,80 +487,52 @@ pub struct MotionTable {
 
 /// Outputs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct Output {
     /// Time-series sampling interval (s).
-    #[serde(default = "default_ts_interval")]
     pub timeseries_interval: f64,
     /// Snapshot interval (s); none when absent.
-    #[serde(default)]
     pub snapshot_interval: Option<f64>,
     /// Particle fields in snapshots: any of `velocity`, `pressure`,
     /// `density`, `mass`, `free_surface`, `normal`, `shifting`.
-    #[serde(default = "default_fields")]
     pub fields: Vec<String>,
     /// Forces and moments on the tank.
-    #[serde(default = "yes")]
     pub loads: bool,
     /// Kinetic and potential energy of the fluid.
-    #[serde(default = "yes")]
     pub energies: bool,
     /// Low-pass cut-off of the filtered moment series (Hz).
-    #[serde(default = "default_cutoff")]
     pub filter_cutoff: f64,
     /// Wall-clock seconds between checkpoints.
-    #[serde(default = "default_checkpoint")]
     pub checkpoint_interval: f64,
-}
-
-fn default_ts_interval() -> f64 {
-    0.01
-}
-fn default_fields() -> Vec<String> {
-    vec!["velocity".into(), "pressure".into(), "density".into()]
-}
-fn default_cutoff() -> f64 {
-    15.0
-}
-fn default_checkpoint() -> f64 {
-    300.0
 }
 
 impl Default for Output {
     fn default() -> Self {
         Output {
-            timeseries_interval: default_ts_interval(),
+            timeseries_interval: 0.01,
             snapshot_interval: None,
-            fields: default_fields(),
+            fields: vec!["velocity".into(), "pressure".into(), "density".into()],
             loads: true,
             energies: true,
-            filter_cutoff: default_cutoff(),
-            checkpoint_interval: default_checkpoint(),
+            filter_cutoff: 15.0,
+            checkpoint_interval: 300.0,
         }
     }
 }
 
 /// Run length and time stepping.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct Time {
     /// End time (s); default: the motion's start, ramp and 20 periods, or
     /// 1 s without motion.
-    #[serde(default)]
     pub end: Option<f64>,
     /// Courant number `C` of `dt = C h / (c0 + U_max)`.
-    #[serde(default = "default_cfl")]
     pub cfl: f64,
     /// Fixed time step (s), overriding the adaptive one (for studies).
-    #[serde(default)]
     pub fixed_dt: Option<f64>,
     /// Largest time step (s).
-    #[serde(default)]
     pub max_dt: Option<f64>,
-}
-
-fn default_cfl() -> f64 {
-    0.25
 }
 
 impl Default for Time {
@@ -620,27 +548,14 @@ impl Default for Time {
 
 /// Stability guards: a run stops with status `failed` when one trips.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct Guards {
     /// Largest `|rho - rho0| / rho0`.
-    #[serde(default = "default_max_drho")]
     pub max_density_deviation: f64,
     /// Smallest time step (s).
-    #[serde(default = "default_min_dt")]
     pub min_dt: f64,
     /// Largest number of fluid neighbours of one particle.
-    #[serde(default = "default_max_neighbours")]
     pub max_neighbours: usize,
-}
-
-fn default_max_drho() -> f64 {
-    0.05
-}
-fn default_min_dt() -> f64 {
-    1e-8
-}
-fn default_max_neighbours() -> usize {
-    400
 }
 
 impl Default for Guards {
