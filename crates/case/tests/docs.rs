@@ -143,7 +143,7 @@ fn every_enum_value_is_documented() {
     for s in maximal_scenes() {
         values.push(serde_json::to_value(&s.tank).unwrap()["shape"].clone());
     }
-    for field in slosh_case::parse::SNAPSHOT_FIELDS {
+    for field in slosh_case::scene::SNAPSHOT_FIELDS {
         assert!(
             doc.contains(&format!("`{field}`")),
             "snapshot field {field}"

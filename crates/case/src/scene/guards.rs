@@ -1,0 +1,25 @@
+//! `[guards]`: the limits that stop a run.
+
+use serde::{Deserialize, Serialize};
+
+/// Stability guards: a run stops with status `failed` when one trips.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Guards {
+    /// Largest `|rho - rho0| / rho0`.
+    pub max_density_deviation: f64,
+    /// Smallest time step (s).
+    pub min_dt: f64,
+    /// Largest number of fluid neighbours of one particle.
+    pub max_neighbours: usize,
+}
+
+impl Default for Guards {
+    fn default() -> Self {
+        Guards {
+            max_density_deviation: 0.05,
+            min_dt: 1e-8,
+            max_neighbours: 400,
+        }
+    }
+}
