@@ -1,6 +1,6 @@
 //! Errors of reading, checking or writing a scene or a motion table.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Errors of reading, checking or writing a scene or a motion table.
 #[derive(Debug, thiserror::Error)]
@@ -46,4 +46,12 @@ pub enum SceneError {
     /// The scene could not be written as TOML.
     #[error("cannot write the scene as TOML: {0}")]
     Serialize(String),
+}
+
+/// The text of `path`, or a [`SceneError::Io`] naming it.
+pub(super) fn read_text(path: &Path) -> Result<String, SceneError> {
+    std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
 }

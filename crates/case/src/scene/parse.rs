@@ -5,6 +5,7 @@
 //! [`Scene::validate`] then checks the values that can be checked without
 //! building the geometry (ranges, exclusive options, files that must exist).
 
+use super::error::read_text;
 use super::{Resolution, Scene, SceneError, Tank};
 use std::path::{Path, PathBuf};
 
@@ -100,10 +101,7 @@ impl Scene {
     /// Read and parse a scene file, then resolve its relative paths against
     /// the file's directory. Does not [`validate`](Scene::validate).
     pub fn from_file(path: &Path) -> Result<Scene, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = read_text(path)?;
         let mut scene = Scene::from_toml_str(&text, path)?;
         let dir = path.parent().unwrap_or(Path::new(""));
         let dir = if dir.as_os_str().is_empty() {

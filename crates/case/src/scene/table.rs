@@ -1,5 +1,6 @@
 //! Motion tables: the CSV file `[motion.table]` names, read into columns.
 
+use super::error::read_text;
 use super::{MotionTable, SceneError};
 use std::path::Path;
 
@@ -47,6 +48,37 @@ impl TableData {
             _ => &mut self.z,
         }
     }
+
+    /// Append one row, its cells in the header's order `map`.
+    fn push_row(&mut self, map: &[usize; 7], cells: &[&str]) -> Result<(), String> {
+        if cells.len() != 7 {
+            return Err(format!(
+                "expected 7 comma-separated values, found {}",
+                cells.len()
+            ));
+        }
+        for (k, &c) in map.iter().enumerate() {
+            let v: f64 = cells[c].parse().map_err(|_| {
+                format!(
+                    "column {}: {:?} is not a number",
+                    TABLE_COLUMNS[k], cells[c]
+                )
+            })?;
+            if !v.is_finite() {
+                return Err(format!("column {}: {v} is not finite", TABLE_COLUMNS[k]));
+            }
+            self.column_mut(k).push(v);
+        }
+        let n = self.t.len();
+        if n >= 2 && self.t[n - 1] <= self.t[n - 2] {
+            return Err(format!(
+                "times must increase strictly ({} after {})",
+                self.t[n - 1],
+                self.t[n - 2]
+            ));
+        }
+        Ok(())
+    }
 }
 
 impl MotionTable {
@@ -56,10 +88,7 @@ impl MotionTable {
     /// times strictly increasing. Blank lines and lines starting with `#`
     /// are skipped.
     pub fn load(path: &Path) -> Result<TableData, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = read_text(path)?;
         parse_table(&text, path)
     }
 
@@ -85,72 +114,8 @@ fn parse_table(text: &str, path: &Path) -> Result<TableData, SceneError> {
         }
         let cells: Vec<&str> = line.split(',').map(str::trim).collect();
         match order {
-            None => {
-                let mut map = [usize::MAX; 7];
-                for (c, name) in cells.iter().enumerate() {
-                    let Some(k) = TABLE_COLUMNS.iter().position(|n| n == name) else {
-                        return Err(err(
-                            line_no,
-                            format!(
-                                "unknown column {name:?} in the header, expected {}",
-                                TABLE_COLUMNS.join(", ")
-                            ),
-                        ));
-                    };
-                    if map[k] != usize::MAX {
-                        return Err(err(line_no, format!("column {name:?} appears twice")));
-                    }
-                    map[k] = c;
-                }
-                if let Some(k) = map.iter().position(|&c| c == usize::MAX) {
-                    return Err(err(
-                        line_no,
-                        format!(
-                            "the header lacks column {:?} (expected {})",
-                            TABLE_COLUMNS[k],
-                            TABLE_COLUMNS.join(", ")
-                        ),
-                    ));
-                }
-                order = Some(map);
-            }
-            Some(map) => {
-                if cells.len() != 7 {
-                    return Err(err(
-                        line_no,
-                        format!("expected 7 comma-separated values, found {}", cells.len()),
-                    ));
-                }
-                for (k, &c) in map.iter().enumerate() {
-                    let v: f64 = cells[c].parse().map_err(|_| {
-                        err(
-                            line_no,
-                            format!(
-                                "column {}: {:?} is not a number",
-                                TABLE_COLUMNS[k], cells[c]
-                            ),
-                        )
-                    })?;
-                    if !v.is_finite() {
-                        return Err(err(
-                            line_no,
-                            format!("column {}: {v} is not finite", TABLE_COLUMNS[k]),
-                        ));
-                    }
-                    data.column_mut(k).push(v);
-                }
-                let n = data.t.len();
-                if n >= 2 && data.t[n - 1] <= data.t[n - 2] {
-                    return Err(err(
-                        line_no,
-                        format!(
-                            "times must increase strictly ({} after {})",
-                            data.t[n - 1],
-                            data.t[n - 2]
-                        ),
-                    ));
-                }
-            }
+            None => order = Some(header_order(&cells).map_err(|m| err(line_no, m))?),
+            Some(map) => data.push_row(&map, &cells).map_err(|m| err(line_no, m))?,
         }
     }
     if order.is_none() {
@@ -166,6 +131,31 @@ fn parse_table(text: &str, path: &Path) -> Result<TableData, SceneError> {
         ));
     }
     Ok(data)
+}
+
+/// For each column of [`TABLE_COLUMNS`], its place among the header's cells.
+fn header_order(cells: &[&str]) -> Result<[usize; 7], String> {
+    let mut map = [usize::MAX; 7];
+    for (c, name) in cells.iter().enumerate() {
+        let Some(k) = TABLE_COLUMNS.iter().position(|n| n == name) else {
+            return Err(format!(
+                "unknown column {name:?} in the header, expected {}",
+                TABLE_COLUMNS.join(", ")
+            ));
+        };
+        if map[k] != usize::MAX {
+            return Err(format!("column {name:?} appears twice"));
+        }
+        map[k] = c;
+    }
+    if let Some(k) = map.iter().position(|&c| c == usize::MAX) {
+        return Err(format!(
+            "the header lacks column {:?} (expected {})",
+            TABLE_COLUMNS[k],
+            TABLE_COLUMNS.join(", ")
+        ));
+    }
+    Ok(map)
 }
 
 #[cfg(test)]
