@@ -226,82 +226,148 @@ fn attr<'a>(tag: &'a str, name: &str) -> Option<&'a str> {
 /// point, in order).
 pub fn read_points_vtu(path: &Path) -> io::Result<VtuData> {
     let bytes = std::fs::read(path)?;
-    let bad = |m: String| {
+    parse_points_vtu(&bytes).map_err(|m| {
         io::Error::new(
             io::ErrorKind::InvalidData,
             format!("{}: {m}", path.display()),
         )
-    };
-    let marker = b"<AppendedData encoding=\"raw\">";
-    let head_end = bytes
-        .windows(marker.len())
-        .position(|w| w == marker)
-        .ok_or_else(|| bad("no raw AppendedData".into()))?;
-    let underscore = bytes[head_end..]
-        .iter()
-        .position(|&b| b == b'_')
-        .ok_or_else(|| bad("no '_' starting the appended data".into()))?
-        + head_end;
-    let base = underscore + 1;
-    let xml =
-        std::str::from_utf8(&bytes[..head_end]).map_err(|_| bad("header is not UTF-8".into()))?;
-    if !xml.contains("header_type=\"UInt64\"") || !xml.contains("byte_order=\"LittleEndian\"") {
-        return Err(bad("expected LittleEndian with UInt64 headers".into()));
-    }
-    let piece = xml.find("<Piece").ok_or_else(|| bad("no Piece".into()))?;
-    let count = |k: &str| -> io::Result<usize> {
-        attr(&xml[piece..], k)
-            .and_then(|v| v.parse().ok())
-            .ok_or_else(|| bad(format!("Piece lacks {k}")))
-    };
-    let n = count("NumberOfPoints")?;
-    if count("NumberOfCells")? != n {
-        return Err(bad("NumberOfCells differs from NumberOfPoints".into()));
-    }
+    })
+}
+
+/// [`read_points_vtu`] of the file's bytes; the error is the message.
+fn parse_points_vtu(bytes: &[u8]) -> Result<VtuData, String> {
+    let (xml, base) = split_appended(bytes)?;
+    let n = point_count(xml)?;
     let mut out = VtuData::default();
     let mut expected_offset = 0u64;
     let mut cells: Vec<(String, Vec<u8>)> = Vec::new();
     for tag in xml.split("<DataArray").skip(1) {
+        let block = Block::read(tag, bytes, base, n, expected_offset)?;
+        expected_offset = block.end;
+        out.take(block, &mut cells)?;
+    }
+    let tail = &bytes[base + expected_offset as usize..];
+    if tail != b"\n  </AppendedData>\n</VTKFile>\n" {
+        return Err(format!(
+            "{} unexpected bytes after the last block",
+            tail.len()
+        ));
+    }
+    check_cells(&cells)?;
+    Ok(out)
+}
+
+/// The XML header and the offset of the first byte of appended data.
+fn split_appended(bytes: &[u8]) -> Result<(&str, usize), String> {
+    let marker = b"<AppendedData encoding=\"raw\">";
+    let head_end = bytes
+        .windows(marker.len())
+        .position(|w| w == marker)
+        .ok_or_else(|| "no raw AppendedData".to_string())?;
+    let underscore = bytes[head_end..]
+        .iter()
+        .position(|&b| b == b'_')
+        .ok_or_else(|| "no '_' starting the appended data".to_string())?
+        + head_end;
+    let base = underscore + 1;
+    let xml = std::str::from_utf8(&bytes[..head_end]).map_err(|_| "header is not UTF-8")?;
+    if !xml.contains("header_type=\"UInt64\"") || !xml.contains("byte_order=\"LittleEndian\"") {
+        return Err("expected LittleEndian with UInt64 headers".into());
+    }
+    Ok((xml, base))
+}
+
+/// The number of points of the piece, checked equal to its number of cells.
+fn point_count(xml: &str) -> Result<usize, String> {
+    let piece = xml.find("<Piece").ok_or_else(|| "no Piece".to_string())?;
+    let count = |k: &str| -> Result<usize, String> {
+        attr(&xml[piece..], k)
+            .and_then(|v| v.parse().ok())
+            .ok_or_else(|| format!("Piece lacks {k}"))
+    };
+    let n = count("NumberOfPoints")?;
+    if count("NumberOfCells")? != n {
+        return Err("NumberOfCells differs from NumberOfPoints".into());
+    }
+    Ok(n)
+}
+
+/// One `DataArray` and its block of appended data.
+struct Block<'a> {
+    name: String,
+    ty: &'a str,
+    comps: usize,
+    data: &'a [u8],
+    /// Offset just past the block, where the next one must start.
+    end: u64,
+}
+
+impl<'a> Block<'a> {
+    /// The array of `DataArray` tag text `tag` (up to its `/>`), checked to
+    /// start at `expected_offset` and to hold `n` tuples.
+    fn read(
+        tag: &'a str,
+        bytes: &'a [u8],
+        base: usize,
+        n: usize,
+        expected_offset: u64,
+    ) -> Result<Block<'a>, String> {
         let tag = &tag[..tag
             .find("/>")
-            .ok_or_else(|| bad("unterminated DataArray".into()))?];
+            .ok_or_else(|| "unterminated DataArray".to_string())?];
         let name = attr(tag, "Name").unwrap_or("").to_string();
-        let ty = attr(tag, "type").ok_or_else(|| bad(format!("{name}: no type")))?;
+        let ty = attr(tag, "type").ok_or_else(|| format!("{name}: no type"))?;
         let comps: usize = attr(tag, "NumberOfComponents")
             .map_or(Ok(1), |c| c.parse())
-            .map_err(|_| bad(format!("{name}: bad NumberOfComponents")))?;
+            .map_err(|_| format!("{name}: bad NumberOfComponents"))?;
         let offset: u64 = attr(tag, "offset")
             .and_then(|o| o.parse().ok())
-            .ok_or_else(|| bad(format!("{name}: no offset")))?;
+            .ok_or_else(|| format!("{name}: no offset"))?;
         if offset != expected_offset {
-            return Err(bad(format!(
+            return Err(format!(
                 "{name}: offset {offset}, blocks end at {expected_offset}"
-            )));
+            ));
         }
         let at = base + offset as usize;
         if at + 8 > bytes.len() {
-            return Err(bad(format!(
-                "{name}: block header past the end of the file"
-            )));
+            return Err(format!("{name}: block header past the end of the file"));
         }
         let size = u64::from_le_bytes(bytes[at..at + 8].try_into().expect("8 bytes")) as usize;
         let elem = match ty {
             "Float32" | "UInt32" => 4,
             "Int64" => 8,
             "UInt8" => 1,
-            _ => return Err(bad(format!("{name}: unexpected type {ty}"))),
+            _ => return Err(format!("{name}: unexpected type {ty}")),
         };
         if size != n * comps * elem {
-            return Err(bad(format!(
+            return Err(format!(
                 "{name}: block of {size} bytes, expected {}",
                 n * comps * elem
-            )));
+            ));
         }
         if at + 8 + size > bytes.len() {
-            return Err(bad(format!("{name}: block runs past the end of the file")));
+            return Err(format!("{name}: block runs past the end of the file"));
         }
-        let data = &bytes[at + 8..at + 8 + size];
-        expected_offset = offset + 8 + size as u64;
+        Ok(Block {
+            name,
+            ty,
+            comps,
+            data: &bytes[at + 8..at + 8 + size],
+            end: offset + 8 + size as u64,
+        })
+    }
+}
+
+impl VtuData {
+    /// File `block` as the points, a field, or (into `cells`) a cell array.
+    fn take(&mut self, block: Block, cells: &mut Vec<(String, Vec<u8>)>) -> Result<(), String> {
+        let Block {
+            name,
+            ty,
+            comps,
+            data,
+            ..
+        } = block;
         let f32s = || -> Vec<f32> {
             data.chunks_exact(4)
                 .map(|c| f32::from_le_bytes(c.try_into().expect("4")))
@@ -309,14 +375,14 @@ pub fn read_points_vtu(path: &Path) -> io::Result<VtuData> {
         };
         match (ty, comps, name.as_str()) {
             ("Float32", 3, "Points") => {
-                out.points = f32s().chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
+                self.points = f32s().chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
             }
-            ("Float32", 3, _) => out.vectors.push((
+            ("Float32", 3, _) => self.vectors.push((
                 name,
                 f32s().chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
             )),
-            ("Float32", 1, _) => out.scalars.push((name, f32s())),
-            ("UInt32", 1, _) => out.ints.push((
+            ("Float32", 1, _) => self.scalars.push((name, f32s())),
+            ("UInt32", 1, _) => self.ints.push((
                 name,
                 data.chunks_exact(4)
                     .map(|c| u32::from_le_bytes(c.try_into().expect("4")))
@@ -325,26 +391,20 @@ pub fn read_points_vtu(path: &Path) -> io::Result<VtuData> {
             ("Int64" | "UInt8", 1, "connectivity" | "offsets" | "types") => {
                 cells.push((name, data.to_vec()))
             }
-            _ => {
-                return Err(bad(format!(
-                    "{name}: unexpected {ty} with {comps} components"
-                )))
-            }
+            _ => return Err(format!("{name}: unexpected {ty} with {comps} components")),
         }
+        Ok(())
     }
-    let tail = &bytes[base + expected_offset as usize..];
-    if tail != b"\n  </AppendedData>\n</VTKFile>\n" {
-        return Err(bad(format!(
-            "{} unexpected bytes after the last block",
-            tail.len()
-        )));
-    }
+}
+
+/// The cell arrays say one vertex per point, in order.
+fn check_cells(cells: &[(String, Vec<u8>)]) -> Result<(), String> {
     let i64s = |d: &[u8]| -> Vec<i64> {
         d.chunks_exact(8)
             .map(|c| i64::from_le_bytes(c.try_into().expect("8")))
             .collect()
     };
-    for (name, data) in &cells {
+    for (name, data) in cells {
         let ok = match name.as_str() {
             "connectivity" => i64s(data).iter().enumerate().all(|(i, &v)| v == i as i64),
             "offsets" => i64s(data)
@@ -354,13 +414,13 @@ pub fn read_points_vtu(path: &Path) -> io::Result<VtuData> {
             _ => data.iter().all(|&t| t == VTK_VERTEX),
         };
         if !ok {
-            return Err(bad(format!("cells: {name} is not one vertex per point")));
+            return Err(format!("cells: {name} is not one vertex per point"));
         }
     }
     if cells.len() != 3 {
-        return Err(bad("cells: expected connectivity, offsets and types".into()));
+        return Err("cells: expected connectivity, offsets and types".into());
     }
-    Ok(out)
+    Ok(())
 }
 
 #[cfg(test)]
