@@ -13,8 +13,18 @@
 //! from the point-by-point test, so [`Search::Coarse`] and
 //! [`Search::BruteForce`] return the same set.
 
+use crate::error::{Result, SeedError};
+use crate::liquid::{FillLevel, Liquid};
+use crate::spacing::Spacing;
+use crate::vec3::norm;
 use rayon::prelude::*;
 use slosh_geom::{Aabb, Sdf};
+
+/// Lattice points are kept when `sdf < -WALL_MARGIN dr`: half a spacing,
+/// less 1e-9 dr so that points exactly `dr/2` from a flat wall (the first
+/// layer along every wall aligned with the bounding box, where the lattice
+/// starts) are kept whatever the rounding of the SDF.
+pub const WALL_MARGIN: f64 = 0.5 * (1.0 - 1e-9);
 
 /// A Cartesian lattice: points `first + (i, j, k) dr`, `0 <= i < n[0]`, ...
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -142,7 +152,7 @@ impl Ctx<'_> {
         }
         let c = [0, 1, 2].map(|k| 0.5 * (pmin[k] + pmax[k]));
         let ext = [0, 1, 2].map(|k| 0.5 * (pmax[k] - pmin[k]));
-        let reach = (ext[0] * ext[0] + ext[1] * ext[1] + ext[2] * ext[2]).sqrt();
+        let reach = norm(ext);
         let d = self.sdf.signed_distance(c);
         *q += 1;
         let m = self.cut.margin;
@@ -270,4 +280,44 @@ pub fn fill(sdf: &dyn Sdf, lat: &Lattice, cut: &Cut, search: Search) -> Filled {
         points,
         sdf_queries,
     }
+}
+
+/// The seeder's lattice over the tank and the points it keeps in the liquid.
+pub(crate) struct LiquidPoints {
+    /// The lattice over the tank's bounding box.
+    pub lattice: Lattice,
+    /// What a kept point satisfies besides the wall distance.
+    pub cut: Cut,
+    /// The kept points.
+    pub filled: Filled,
+}
+
+/// A stage of [`crate::seed`]: the lattice of spacing `dr` over the tank,
+/// first point at `min + dr/2`, and its points at least `WALL_MARGIN dr`
+/// inside the fluid region ([`WALL_MARGIN`]), below the level and inside
+/// the liquid region. An error when no point is kept.
+pub(crate) fn fill_liquid(
+    liquid: &Liquid,
+    fill_level: &FillLevel,
+    spacing: &Spacing,
+) -> Result<LiquidPoints> {
+    let dr = spacing.dr;
+    let lattice = Lattice::over(&liquid.tank.bbox, dr);
+    let cut = Cut {
+        margin: WALL_MARGIN * dr,
+        level: fill_level.level,
+        region: liquid.region,
+    };
+    let filled = fill(&liquid.sdf(), &lattice, &cut, Search::Coarse);
+    if filled.points.is_empty() {
+        return Err(SeedError::invalid(
+            "resolution.dr",
+            format!("{dr} m is too coarse: no lattice point lies dr/2 inside the liquid"),
+        ));
+    }
+    Ok(LiquidPoints {
+        lattice,
+        cut,
+        filled,
+    })
 }

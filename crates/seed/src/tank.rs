@@ -2,6 +2,7 @@
 //! depth below the centre, and the wall surface for boundary elements.
 
 use crate::error::{Result, SeedError};
+use crate::vec3::centre;
 use slosh_case::scene::{self, LengthUnit, Transform};
 use slosh_case::Scene;
 use slosh_geom::check::MeshReport;
@@ -80,11 +81,8 @@ impl TankGeometry {
         match &self.source {
             Source::Analytic(t) => t.lowest_z_at_centre(),
             Source::Mesh { sdf, .. } => {
-                let c = [
-                    0.5 * (self.bbox.min[0] + self.bbox.max[0]),
-                    0.5 * (self.bbox.min[1] + self.bbox.max[1]),
-                ];
-                sdf.lowest_z(c[0], c[1]).unwrap_or(self.bbox.min[2])
+                let [cx, cy, _] = centre(&self.bbox);
+                sdf.lowest_z(cx, cy).unwrap_or(self.bbox.min[2])
             }
         }
     }

@@ -17,7 +17,10 @@
 //! up in a `kiddo` tree). Interior particles keep exactly `dr^3`; those
 //! next to a gap take it over, so kernel sums see the liquid where it is.
 
-use crate::lattice::{fill, Cut, Lattice, Search};
+use crate::error::SeedError;
+use crate::lattice::{fill, Cut, Lattice, LiquidPoints, Search};
+use crate::liquid::{FillLevel, Liquid};
+use crate::vec3::norm;
 use rayon::prelude::*;
 use slosh_geom::{Aabb, Sdf};
 use std::collections::HashSet;
@@ -120,10 +123,7 @@ pub fn cell_volumes(
         .collect();
     // Distance of each sample from its cell centre, with a margin for the
     // rounding of the SDF.
-    let reach: Vec<f64> = offsets
-        .iter()
-        .map(|o| (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]).sqrt() + 1e-9 * dr)
-        .collect();
+    let reach: Vec<f64> = offsets.iter().map(|o| norm(*o) + 1e-9 * dr).collect();
     let owners: Vec<(Vec<usize>, u64)> = band
         .par_chunks(256)
         .map(|cells| {
@@ -164,5 +164,68 @@ pub fn cell_volumes(
         volume,
         sampled_cells: band.len(),
         sdf_queries,
+    })
+}
+
+/// The volume each particle stands for, scaled to the exact liquid volume,
+/// and how well the lattice and the samples met it.
+pub(crate) struct ParticleVolumes {
+    /// Volume of each kept point (m^3), in the order of the points; they
+    /// add up to the exact liquid volume.
+    pub volume: Vec<f64>,
+    /// `n dr^3` (m^3).
+    pub lattice_volume: f64,
+    /// `(n dr^3 - V) / V`.
+    pub lattice_volume_error: f64,
+    /// Smallest and largest volume over `dr^3`.
+    pub range: [f64; 2],
+    /// Cells along walls and surface that were sampled.
+    pub sampled_cells: usize,
+    /// The sampled liquid volume before scaling (m^3).
+    pub sampled_volume: f64,
+    /// SDF evaluations of the split.
+    pub sdf_queries: u64,
+}
+
+/// A stage of [`crate::seed`]: [`cell_volumes`] of the kept points, scaled
+/// so that they add up to the exact liquid volume. A lattice volume more
+/// than 10 % off the liquid volume adds a warning.
+pub(crate) fn particle_volumes(
+    liquid: &Liquid,
+    points: &LiquidPoints,
+    fill: &FillLevel,
+    warnings: &mut Vec<String>,
+) -> crate::Result<ParticleVolumes> {
+    let (lattice, cut, filled) = (&points.lattice, &points.cut, &points.filled);
+    let (dr, liquid_volume) = (lattice.dr, fill.volume);
+    let n = filled.points.len();
+    let lattice_volume = n as f64 * dr.powi(3);
+    let lattice_volume_error = (lattice_volume - liquid_volume) / liquid_volume;
+    if lattice_volume_error.abs() > 0.1 {
+        warnings.push(format!(
+            "the lattice volume differs from the liquid volume by {:+.1} %: the resolution is \
+             coarse for this tank (the particles next to the gaps take their volume)",
+            100.0 * lattice_volume_error
+        ));
+    }
+    let cells = cell_volumes(&liquid.sdf(), lattice, cut, &filled.points)
+        .map_err(|e| SeedError::invalid("resolution.dr", e))?;
+    let sampled_volume: f64 = cells.volume.iter().sum();
+    // The samples miss the exact volume by about a sample per wall cell;
+    // the exact volume decides the mass.
+    let scale = liquid_volume / sampled_volume;
+    let volume: Vec<f64> = cells.volume.iter().map(|v| v * scale).collect();
+    let cell = dr.powi(3);
+    let (vmin, vmax) = volume
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+    Ok(ParticleVolumes {
+        volume,
+        lattice_volume,
+        lattice_volume_error,
+        range: [vmin / cell, vmax / cell],
+        sampled_cells: cells.sampled_cells,
+        sampled_volume,
+        sdf_queries: cells.sdf_queries,
     })
 }
