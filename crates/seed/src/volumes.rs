@@ -61,6 +61,58 @@ pub fn cell_volumes(
 ) -> Result<CellVolumes, String> {
     let dr = lat.dr;
     let cell = dr * dr * dr;
+    let cells = classify_cells(sdf, lat, cut);
+    let mut volume = vec![0.0; points.len()];
+    if points.is_empty() {
+        return Ok(CellVolumes {
+            volume,
+            sampled_cells: cells.band.len(),
+            sdf_queries: cells.sdf_queries,
+        });
+    }
+    let tree = kiddo::ImmutableKdTree::<f64, 3>::new_from_slice(points)
+        .map_err(|e| format!("nearest-particle tree: {e}"))?;
+    let nearest = |q: &[f64; 3]| -> usize {
+        tree.query(q)
+            .nearest_one::<kiddo::SquaredEuclidean<f64>>()
+            .execute()
+            .item as usize
+    };
+    for p in &cells.whole {
+        volume[nearest(p)] += cell;
+    }
+    let owners = band_samples(sdf, cut, dr, &cells.band, &nearest);
+    let sub = SUBSAMPLES;
+    let sample = cell / (sub * sub * sub) as f64;
+    let mut sdf_queries = cells.sdf_queries;
+    for (own, q) in owners {
+        sdf_queries += q;
+        for i in own {
+            volume[i] += sample;
+        }
+    }
+    Ok(CellVolumes {
+        volume,
+        sampled_cells: cells.band.len(),
+        sdf_queries,
+    })
+}
+
+/// The lattice's cells by the liquid they may hold.
+struct Cells {
+    /// Centres of the cells wholly in the liquid (kept points).
+    whole: Vec<[f64; 3]>,
+    /// Centres of the other cells that may hold liquid: along the walls,
+    /// the level and the region's faces.
+    band: Vec<[f64; 3]>,
+    /// SDF evaluations of the classification.
+    sdf_queries: u64,
+}
+
+/// The cells of `lat` wholly in the liquid of `cut`, and the band of
+/// cells that may hold some of it.
+fn classify_cells(sdf: &dyn Sdf, lat: &Lattice, cut: &Cut) -> Cells {
+    let dr = lat.dr;
     let half_diagonal = 0.5 * 3f64.sqrt() * dr * (1.0 + 1e-9);
     // Cells wholly in the liquid: the centre deeper than the half diagonal
     // (the SDF is 1-Lipschitz), the top face below the level, the cell
@@ -88,26 +140,26 @@ pub fn cell_volumes(
         .filter(|p| !whole.contains(&key(p)))
         .copied()
         .collect();
+    Cells {
+        whole: inner_cells.points,
+        band,
+        sdf_queries: inner_cells.sdf_queries + outer_cells.sdf_queries,
+    }
+}
 
-    let mut volume = vec![0.0; points.len()];
-    if points.is_empty() {
-        return Ok(CellVolumes {
-            volume,
-            sampled_cells: band.len(),
-            sdf_queries: inner_cells.sdf_queries + outer_cells.sdf_queries,
-        });
-    }
-    let tree = kiddo::ImmutableKdTree::<f64, 3>::new_from_slice(points)
-        .map_err(|e| format!("nearest-particle tree: {e}"))?;
-    let nearest = |q: &[f64; 3]| -> usize {
-        tree.query(q)
-            .nearest_one::<kiddo::SquaredEuclidean<f64>>()
-            .execute()
-            .item as usize
-    };
-    for p in &inner_cells.points {
-        volume[nearest(p)] += cell;
-    }
+/// Samples ([`SUBSAMPLES`] per cell edge) of the `band` cells that lie in
+/// the liquid, each as the index `nearest` gives it; per chunk of cells,
+/// with the SDF evaluations it took.
+fn band_samples<F>(
+    sdf: &dyn Sdf,
+    cut: &Cut,
+    dr: f64,
+    band: &[[f64; 3]],
+    nearest: &F,
+) -> Vec<(Vec<usize>, u64)>
+where
+    F: Fn(&[f64; 3]) -> usize + Sync,
+{
     let inside_cut = |s: [f64; 3]| {
         s[2] < cut.level
             && cut
@@ -124,8 +176,7 @@ pub fn cell_volumes(
     // Distance of each sample from its cell centre, with a margin for the
     // rounding of the SDF.
     let reach: Vec<f64> = offsets.iter().map(|o| norm(*o) + 1e-9 * dr).collect();
-    let owners: Vec<(Vec<usize>, u64)> = band
-        .par_chunks(256)
+    band.par_chunks(256)
         .map(|cells| {
             let mut own = Vec::new();
             let mut q = 0u64;
@@ -151,20 +202,7 @@ pub fn cell_volumes(
             }
             (own, q)
         })
-        .collect();
-    let sample = cell / (sub * sub * sub) as f64;
-    let mut sdf_queries = inner_cells.sdf_queries + outer_cells.sdf_queries;
-    for (own, q) in owners {
-        sdf_queries += q;
-        for i in own {
-            volume[i] += sample;
-        }
-    }
-    Ok(CellVolumes {
-        volume,
-        sampled_cells: band.len(),
-        sdf_queries,
-    })
+        .collect()
 }
 
 /// The volume each particle stands for, scaled to the exact liquid volume,
