@@ -12,6 +12,9 @@
 //! both block tests keeps rounding from ever deciding a block differently
 //! from the point-by-point test, so [`Search::Coarse`] and
 //! [`Search::BruteForce`] return the same set.
+//!
+//! `fill_liquid` is the seeder's lattice stage: the lattice over the tank
+//! at the chosen spacing, cut at the liquid.
 
 use crate::error::{Result, SeedError};
 use crate::liquid::{FillLevel, Liquid};

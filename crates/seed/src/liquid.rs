@@ -4,6 +4,7 @@
 use crate::error::{Result, SeedError};
 use crate::obstacles::{obstacles, FluidSdf};
 use crate::tank::TankGeometry;
+use slosh_case::scene::Fill;
 use slosh_case::Scene;
 use slosh_geom::{Aabb, Shape};
 
@@ -127,7 +128,7 @@ impl<'a> Liquid<'a> {
     /// A stage of [`crate::seed`]: the fill level, `fill.level` (cut at the
     /// top of the region), or solved from `fill.fraction`, or the top of the
     /// region or of the tank; and the exact liquid volume below it.
-    pub fn fill(&self, fill: &slosh_case::scene::Fill) -> Result<FillLevel> {
+    pub fn fill(&self, fill: &Fill) -> Result<FillLevel> {
         let tank = self.tank;
         let region = self.region;
         let (bottom, top) = (tank.bbox.min[2], tank.bbox.max[2]);

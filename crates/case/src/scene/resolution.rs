@@ -7,7 +7,8 @@ use serde::{Deserialize, Serialize};
 /// The two spacing rules take no value from [`Resolution::default`] when
 /// the table is written: a table that gives `dr` has no
 /// `particles_across_depth`. A table that gives neither keeps the default
-/// rule, as an absent table does (see [`Scene::from_toml_str`]).
+/// rule, as an absent table does (see
+/// [`Scene::from_toml_str`](super::Scene::from_toml_str)).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Resolution {
