@@ -12,9 +12,22 @@
 //! both block tests keeps rounding from ever deciding a block differently
 //! from the point-by-point test, so [`Search::Coarse`] and
 //! [`Search::BruteForce`] return the same set.
+//!
+//! `fill_liquid` is the seeder's lattice stage: the lattice over the tank
+//! at the chosen spacing, cut at the liquid.
 
+use crate::error::{Result, SeedError};
+use crate::liquid::{FillLevel, Liquid};
+use crate::spacing::Spacing;
+use crate::vec3::norm;
 use rayon::prelude::*;
 use slosh_geom::{Aabb, Sdf};
+
+/// Lattice points are kept when `sdf < -WALL_MARGIN dr`: half a spacing,
+/// less 1e-9 dr so that points exactly `dr/2` from a flat wall (the first
+/// layer along every wall aligned with the bounding box, where the lattice
+/// starts) are kept whatever the rounding of the SDF.
+pub const WALL_MARGIN: f64 = 0.5 * (1.0 - 1e-9);
 
 /// A Cartesian lattice: points `first + (i, j, k) dr`, `0 <= i < n[0]`, ...
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -142,7 +155,7 @@ impl Ctx<'_> {
         }
         let c = [0, 1, 2].map(|k| 0.5 * (pmin[k] + pmax[k]));
         let ext = [0, 1, 2].map(|k| 0.5 * (pmax[k] - pmin[k]));
-        let reach = (ext[0] * ext[0] + ext[1] * ext[1] + ext[2] * ext[2]).sqrt();
+        let reach = norm(ext);
         let d = self.sdf.signed_distance(c);
         *q += 1;
         let m = self.cut.margin;
@@ -270,4 +283,81 @@ pub fn fill(sdf: &dyn Sdf, lat: &Lattice, cut: &Cut, search: Search) -> Filled {
         points,
         sdf_queries,
     }
+}
+
+/// The seeder's lattice over the tank and the points it keeps in the liquid.
+pub(crate) struct LiquidPoints {
+    /// The lattice over the tank's bounding box.
+    pub lattice: Lattice,
+    /// What a kept point satisfies besides the wall distance.
+    pub cut: Cut,
+    /// The kept points.
+    pub filled: Filled,
+}
+
+/// A stage of [`crate::seed`]: the lattice of spacing `dr` over the tank,
+/// first point at `min + dr/2`, and its points at least `WALL_MARGIN dr`
+/// inside the fluid region ([`WALL_MARGIN`]), below the level and inside
+/// the liquid region. An error when no point is kept.
+///
+/// With `relax` the particles will be relaxed into the liquid
+/// ([`crate::relax`]): the candidates then reach `dr/2` outside it, and
+/// the `V / dr^3` deepest of them are kept, so that the relaxed particles
+/// stand at about the lattice's spacing.
+pub(crate) fn fill_liquid(
+    liquid: &Liquid,
+    fill_level: &FillLevel,
+    spacing: &Spacing,
+    relax: bool,
+) -> Result<LiquidPoints> {
+    let dr = spacing.dr;
+    let lattice = Lattice::over(&liquid.tank.bbox, dr);
+    let cut = Cut {
+        margin: WALL_MARGIN * dr,
+        level: fill_level.level,
+        region: liquid.region,
+    };
+    let sdf = liquid.sdf();
+    let filled = if relax {
+        let wide = Cut {
+            margin: -0.5 * dr,
+            level: fill_level.level + 0.5 * dr,
+            region: liquid.region.map(|r| Aabb {
+                min: r.min.map(|v| v - 0.5 * dr),
+                max: r.max.map(|v| v + 0.5 * dr),
+            }),
+        };
+        let mut f = fill(&sdf, &lattice, &wide, Search::Coarse);
+        let target = (fill_level.volume / dr.powi(3)).round().max(1.0) as usize;
+        if f.points.len() > target {
+            let inside = |p: &[f64; 3]| {
+                let mut d = (-sdf.signed_distance(*p)).min(fill_level.level - p[2]);
+                if let Some(r) = liquid.region {
+                    for k in 0..3 {
+                        d = d.min(p[k] - r.min[k]).min(r.max[k] - p[k]);
+                    }
+                }
+                d
+            };
+            let mut keyed: Vec<(f64, [f64; 3])> =
+                f.points.iter().map(|p| (inside(p), *p)).collect();
+            keyed.sort_by(|a, b| b.0.total_cmp(&a.0));
+            f.sdf_queries += keyed.len() as u64;
+            f.points = keyed.into_iter().take(target).map(|k| k.1).collect();
+        }
+        f
+    } else {
+        fill(&sdf, &lattice, &cut, Search::Coarse)
+    };
+    if filled.points.is_empty() {
+        return Err(SeedError::invalid(
+            "resolution.dr",
+            format!("{dr} m is too coarse: no lattice point lies dr/2 inside the liquid"),
+        ));
+    }
+    Ok(LiquidPoints {
+        lattice,
+        cut,
+        filled,
+    })
 }

@@ -403,3 +403,36 @@ pub fn relax(
         max_displacement: moved / dr,
     })
 }
+
+/// A stage of [`crate::seed`] (with `resolution.relax`): the kept points
+/// relaxed into the liquid among the walls' `elements`, each standing for
+/// the same share of the exact liquid volume.
+pub(crate) fn relaxed_volumes(
+    liquid: &crate::liquid::Liquid,
+    fill: &crate::liquid::FillLevel,
+    h: f64,
+    elements: &BoundaryElements,
+    points: &mut crate::lattice::LiquidPoints,
+) -> Result<(crate::volumes::ParticleVolumes, Relaxation)> {
+    let dr = points.lattice.dr;
+    let pts = &mut points.filled.points;
+    let n = pts.len();
+    let v = fill.volume / n as f64;
+    let mut region = liquid.region.unwrap_or(liquid.tank.bbox);
+    region.max[2] = region.max[2].min(fill.level);
+    let r = relax(pts, elements, &liquid.sdf(), &region, dr, h, v)?;
+    let lattice_volume = n as f64 * dr.powi(3);
+    let share = v / dr.powi(3);
+    Ok((
+        crate::volumes::ParticleVolumes {
+            volume: vec![v; n],
+            lattice_volume,
+            lattice_volume_error: (lattice_volume - fill.volume) / fill.volume,
+            range: [share, share],
+            sampled_cells: 0,
+            sampled_volume: fill.volume,
+            sdf_queries: 0,
+        },
+        r,
+    ))
+}
