@@ -52,6 +52,20 @@ impl Lattice {
         }
     }
 
+    /// The lattice over `bbox` symmetric about its centre: `ceil(size / dr)`
+    /// points per axis, the outermost at most `dr/2` inside the box (exactly
+    /// `dr/2` when `dr` divides the size, as [`Lattice::over`]).
+    pub fn centred(bbox: &Aabb, dr: f64) -> Lattice {
+        let size = bbox.size();
+        let n = [0, 1, 2].map(|k| ((size[k] / dr - 1e-9).ceil() as usize).max(1));
+        Lattice {
+            first: [0, 1, 2]
+                .map(|k| 0.5 * (bbox.min[k] + bbox.max[k]) - 0.5 * (n[k] - 1) as f64 * dr),
+            dr,
+            n,
+        }
+    }
+
     /// Point of index `i`.
     #[inline]
     pub fn point(&self, i: [usize; 3]) -> [f64; 3] {
@@ -285,6 +299,19 @@ pub fn fill(sdf: &dyn Sdf, lat: &Lattice, cut: &Cut, search: Search) -> Filled {
     }
 }
 
+/// A well-mixed hash of a position (splitmix64 of its coordinates' bits).
+fn scatter(p: &[f64; 3]) -> u64 {
+    let mut h = 0x9e37_79b9_7f4a_7c15u64;
+    for v in p {
+        h ^= v.to_bits();
+        h = h.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        h = (h ^ (h >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        h = (h ^ (h >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        h ^= h >> 31;
+    }
+    h
+}
+
 /// The seeder's lattice over the tank and the points it keeps in the liquid.
 pub(crate) struct LiquidPoints {
     /// The lattice over the tank's bounding box.
@@ -311,7 +338,11 @@ pub(crate) fn fill_liquid(
     relax: bool,
 ) -> Result<LiquidPoints> {
     let dr = spacing.dr;
-    let lattice = Lattice::over(&liquid.tank.bbox, dr);
+    let lattice = if relax {
+        Lattice::centred(&liquid.tank.bbox, dr)
+    } else {
+        Lattice::over(&liquid.tank.bbox, dr)
+    };
     let cut = Cut {
         margin: WALL_MARGIN * dr,
         level: fill_level.level,
@@ -339,9 +370,15 @@ pub(crate) fn fill_liquid(
                 }
                 d
             };
-            let mut keyed: Vec<(f64, [f64; 3])> =
-                f.points.iter().map(|p| (inside(p), *p)).collect();
-            keyed.sort_by(|a, b| b.0.total_cmp(&a.0));
+            // Depths in steps of 1e-6 dr, ties (a shell of points at one
+            // depth, of which only some are kept) broken by a hash of the
+            // position, so that the kept part of a shell is spread over it.
+            let key = |p: &[f64; 3]| {
+                let depth = (inside(p) / (1e-6 * dr)).round() as i64;
+                (std::cmp::Reverse(depth), scatter(p))
+            };
+            let mut keyed: Vec<_> = f.points.iter().map(|p| (key(p), *p)).collect();
+            keyed.sort_by(|a, b| a.0.cmp(&b.0));
             f.sdf_queries += keyed.len() as u64;
             f.points = keyed.into_iter().take(target).map(|k| k.1).collect();
         }

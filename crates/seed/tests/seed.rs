@@ -13,7 +13,8 @@ const R: f64 = 0.175;
 const L: f64 = 0.89;
 
 /// A still scene in the given tank, filled to `fill`, with `n` particles
-/// across the depth.
+/// across the depth, left on the lattice (these tests check the lattice
+/// and its volumes; `relax.rs` tests the relaxed seeding).
 fn scene(tank: Tank, fill: Fill, n: f64) -> Scene {
     let mut s = Scene::default_scene();
     s.tank = tank;
@@ -22,6 +23,7 @@ fn scene(tank: Tank, fill: Fill, n: f64) -> Scene {
     s.resolution = Resolution {
         dr: None,
         particles_across_depth: Some(n),
+        relax: false,
         ..Resolution::default()
     };
     s
@@ -353,6 +355,7 @@ fn obstacle_and_liquid_region_in_a_box() {
     s.resolution = Resolution {
         dr: Some(0.02),
         particles_across_depth: None,
+        relax: false,
         ..Resolution::default()
     };
     s.obstacles.push(Obstacle {
