@@ -33,8 +33,8 @@ pub enum AccTerm {
     PressureFluid = 0,
     /// Pressure gradient, wall elements.
     PressureWall = 1,
-    /// Wall support of the hydrostatic pressure (momentum pass).
-    WallSupport = 2,
+    /// Wall image: the linear part of the walls' mirror image.
+    WallImage = 2,
     /// Viscous terms (fluid pairs and wall shear).
     Viscous = 3,
     /// Surface tension.
@@ -90,7 +90,7 @@ pub const COLUMNS: [&str; 14] = [
     "Eint",
     "W_pressure_fluid",
     "W_pressure_wall",
-    "W_wall_support",
+    "W_wall_image",
     "W_viscous",
     "W_surface_tension",
     "W_frame",
@@ -116,7 +116,8 @@ impl EnergyAudit {
     }
 
     /// Work of the pressure-gradient/velocity-divergence pair, fluid and
-    /// wall parts together: zero for an energy-conserving pair.
+    /// wall parts together: zero for an energy-conserving pair (the wall
+    /// image's work, `W_wall_image`, is apart).
     pub fn pressure_pair(&self) -> f64 {
         self.momentum[AccTerm::PressureFluid as usize]
             + self.momentum[AccTerm::PressureWall as usize]

@@ -169,9 +169,10 @@ impl Params {
         })
     }
 
-    /// Whether the renormalisation matrix `L` is needed (full δ-SPH or
-    /// free-surface detection).
+    /// Whether the renormalisation matrix `L` and the density gradient
+    /// `G` are computed: always, since the walls' image needs them (and
+    /// the full δ term, free-surface detection).
     pub fn needs_renorm(&self) -> bool {
-        self.diffusion == Diffusion::Full || self.free_surface
+        true
     }
 }

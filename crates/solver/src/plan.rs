@@ -29,7 +29,9 @@ pub enum Buffer {
     WallGradient,
     /// `sum_b W^_ib n_b s_b`, the wall completion of the shifting sum.
     ShiftWall,
-    /// Shepard factor `gamma_i`.
+    /// Wall image `A_i` (symmetric, 6 components).
+    WallImage,
+    /// Shepard factor `gamma_i` (free-surface detection).
     Gamma,
     /// Wall moment `M_i`, the symmetric part of `sum_b (r_b - r_i) (x) n_b W_ib s_b`.
     WallMoment,
@@ -68,7 +70,7 @@ impl Buffer {
             | Buffer::DensityGradient
             | Buffer::Acceleration
             | Buffer::Shifting => 3,
-            Buffer::WallMoment | Buffer::Renormalisation => 6,
+            Buffer::WallMoment | Buffer::Renormalisation | Buffer::WallImage => 6,
             Buffer::Elements => 11,
             _ => 1,
         }
@@ -166,13 +168,16 @@ impl Plan {
         let fs = p.free_surface;
         let full = p.diffusion == Diffusion::Full;
         push(K::GridSort, vec![B::Position], vec![B::Cells], vec![]);
-        let mut out = vec![B::WallGradient, B::Gamma, B::WallMoment];
+        let mut out = vec![B::WallGradient, B::WallImage];
         if p.shifting {
             out.push(B::ShiftWall);
         }
+        if fs {
+            out.extend([B::Gamma, B::WallMoment]);
+        }
         push(
             K::Geometry,
-            vec![B::Position, B::Cells, B::Elements],
+            vec![B::Position, B::Density, B::Cells, B::Elements],
             out,
             vec![],
         );
@@ -187,10 +192,7 @@ impl Plan {
             push(K::Renormalisation, inp, out, vec![]);
             let mut inp = fluid.to_vec();
             inp.push(B::Renormalisation);
-            let mut out = vec![];
-            if full {
-                out.push(B::DensityGradient);
-            }
+            let mut out = vec![B::DensityGradient];
             if fs {
                 inp.extend([B::Lambda, B::CandidateNormal, B::WallGradient]);
                 out.push(B::FreeSurface);
@@ -209,7 +211,7 @@ impl Plan {
             push(K::Shifting, inp, vec![B::Shifting], vec![]);
         }
         let mut inp = fluid.to_vec();
-        inp.extend([B::Velocity, B::WallGradient, B::Gamma, B::WallMoment]);
+        inp.extend([B::Velocity, B::WallGradient, B::WallImage, B::DensityGradient]);
         let mut opts: Vec<String> = vec![];
         if p.shifting {
             inp.push(B::Shifting);
@@ -266,7 +268,17 @@ impl Plan {
         push(K::Integrate, inp, vec![B::Position, B::Density], vec![]);
         push(
             K::Loads,
-            vec![B::Position, B::Density, B::Mass, B::Cells, B::Elements],
+            vec![
+                B::Position,
+                B::Velocity,
+                B::Density,
+                B::Mass,
+                B::Cells,
+                B::Elements,
+                B::WallImage,
+                B::DensityGradient,
+                B::Acceleration,
+            ],
             vec![],
             vec![],
         );

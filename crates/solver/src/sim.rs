@@ -11,7 +11,7 @@ use crate::plan::{Buffer, PassKind, Plan};
 use crate::types::*;
 use crate::walls::Walls;
 use rayon::prelude::*;
-use slosh_case::scene::{Diffusion, WallSlip};
+use slosh_case::scene::WallSlip;
 use slosh_case::Case;
 use std::time::Instant;
 
@@ -72,6 +72,7 @@ pub struct Simulation {
     gamma: Vec<f32>,
     wall_gradient: Vec<V3>,
     shift_wall: Vec<V3>,
+    wall_image: Vec<Sym>,
     wall_moment: Vec<Sym>,
     renorm: Vec<Sym>,
     lambda: Vec<f32>,
@@ -192,16 +193,17 @@ impl Simulation {
             drho: vec![0.0; n],
             shift: alloc(sh, n, [0.0; 3]),
             neighbours: vec![0; n],
-            gamma: vec![1.0; n],
+            gamma: alloc(fs, n, 1.0),
             wall_gradient: vec![[0.0; 3]; n],
             shift_wall: alloc(sh, n, [0.0; 3]),
-            wall_moment: vec![[0.0; 6]; n],
+            wall_image: vec![[0.0; 6]; n],
+            wall_moment: alloc(fs, n, [0.0; 6]),
             renorm: alloc(renorm, n, passes::SYM_I),
             lambda: alloc(fs, n, 1.0),
             cand: alloc(fs, n, [0.0; 3]),
             free_surface: alloc(fs, n, 0),
             normal: alloc(params.normals, n, [0.0; 3]),
-            grad_rho: alloc(params.diffusion == Diffusion::Full, n, [0.0; 3]),
+            grad_rho: vec![[0.0; 3]; n],
             bounce_load: Loads::default(),
             probes: Vec::new(),
             backup: Backup::default(),
@@ -362,6 +364,7 @@ impl Simulation {
             (Buffer::Gamma, self.gamma.len(), 1),
             (Buffer::WallGradient, self.wall_gradient.len(), 3),
             (Buffer::ShiftWall, self.shift_wall.len(), 3),
+            (Buffer::WallImage, self.wall_image.len(), 6),
             (Buffer::WallMoment, self.wall_moment.len(), 6),
             (Buffer::Renormalisation, self.renorm.len(), 6),
             (Buffer::Lambda, self.lambda.len(), 1),
@@ -409,9 +412,11 @@ impl Simulation {
             &env,
             &passes::geometry::Consts::new(p, &self.kernel),
             &view,
+            &fr,
             passes::geometry::Outputs {
                 wall_gradient: &mut self.wall_gradient,
                 shift_wall: &mut self.shift_wall,
+                wall_image: &mut self.wall_image,
                 gamma: &mut self.gamma,
                 wall_moment: &mut self.wall_moment,
             },
@@ -466,8 +471,8 @@ impl Simulation {
         self.times.shifting += (t5 - t4).as_secs_f64();
         let inputs = passes::momentum::Inputs {
             wall_gradient: &self.wall_gradient,
-            gamma: &self.gamma,
-            wall_moment: &self.wall_moment,
+            wall_image: &self.wall_image,
+            grad_rho: &self.grad_rho,
             shift: &self.shift,
             normal: &self.normal,
             l: &self.renorm,
@@ -829,19 +834,23 @@ impl Simulation {
                 .reduce(|| ([0.0; 3], [0.0; 3]), passes::loads::add_pair);
             (force, moment) = passes::loads::add_pair((force, moment), (fs, ms));
         }
+        let c2 = env.c2;
+        let rho0 = env.rho0;
         let fr = self.last_frame_acc();
         let support = (0..self.pos.len())
             .into_par_iter()
             .map(|i| {
-                let x = self.pos[i];
-                let a = passes::momentum::wall_support(
-                    self.gamma[i],
-                    &self.wall_moment[i],
-                    fr.at(x, [0.0; 3]),
+                let a = passes::momentum::wall_image(
+                    c2,
+                    rho0 + self.rho[i],
+                    &self.wall_image[i],
+                    self.grad_rho[i],
+                    self.wall_gradient[i],
+                    fr.at(self.pos[i], [0.0; 3]),
                 );
                 let m = self.mass[i] as f64;
                 let f = [-m * a[0] as f64, -m * a[1] as f64, -m * a[2] as f64];
-                (f, passes::loads::moment_of(x, o, f))
+                (f, passes::loads::moment_of(self.pos[i], o, f))
             })
             .reduce(|| ([0.0; 3], [0.0; 3]), passes::loads::add_pair);
         (force, moment) = passes::loads::add_pair((force, moment), support);

@@ -37,6 +37,8 @@ fn no_surface_tension_no_shifting_no_buffers() {
         Buffer::Lambda,
         Buffer::FreeSurface,
         Buffer::DensityGradient,
+        Buffer::WallMoment,
+        Buffer::Gamma,
     ] {
         assert!(!plan.has_buffer(b), "plan has {b:?}");
         assert_eq!(allocated(&s, b), 0, "simulation allocated {b:?}");
@@ -74,6 +76,7 @@ fn default_scheme_plans_every_term() {
     assert!(s.plan().has_buffer(Buffer::DensityGradient));
     assert!(!s.plan().has_buffer(Buffer::FreeSurface));
     assert!(!s.plan().has_buffer(Buffer::Normal));
+    assert!(!s.plan().has_buffer(Buffer::Gamma));
     let s = sim("[physics]\ndiffusion = \"hydrostatic\"\nshifting = false").unwrap();
     assert!(!s.plan().has_buffer(Buffer::DensityGradient));
     assert!(!s.plan().has_pass(PassKind::Gradients));

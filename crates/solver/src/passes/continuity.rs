@@ -15,10 +15,19 @@
 //! gradient, so the walls add no diffusion.
 //!
 //! Consistent shifting (Sun et al. 2019) transports the density with the
-//! particle velocity `u + du`:
-//! `-rho_i sum_j (du_j - du_i) . gradW V_j + sum_j (rho_j du_j + rho_i du_i) . gradW V_j`,
-//! the mirror image adding `2 rho_i du_i . E_w` (its `div(rho du)` part
-//! vanishes: the mirrored `du` has no normal flux).
+//! particle velocity `u + du`: `-rho div(du) + div(rho du) = du . grad rho`,
+//! written `du_i . G_i` with the renormalised density gradient (exact for a
+//! linear field, the hydrostatic one among them). Sun's symmetric sum for
+//! `div(rho du)` carries the arrangement's zero-order error
+//! `2 rho_i du_i . E_i`, which in a relaxed arrangement is six times the
+//! hydrostatic `du . grad rho` (docs/solver.md).
+//!
+//! The momentum pass's wall image (`-A_i grad p_i / rho_i`, the linear part
+//! of the mirror's pressure) has no counterpart here: its adjoint, the image
+//! velocity's divergence, conserves the pair's energy exactly for the linear
+//! equation of state but raised the first sloshing frequency by 8 %, since it
+//! stiffens the layer next to the wall against tangential flow
+//! (docs/solver.md). The image's work is small and is written by the audit.
 //!
 //! Run with the half-step velocity of the leapfrog (see `integrate`).
 
@@ -105,11 +114,9 @@ pub fn particle(
         [0.0; 3]
     };
     let gi = if full { inp.grad_rho[i] } else { [0.0; 3] };
-    let dui = if shifting { inp.shift[i] } else { [0.0; 3] };
     let mut div = 0f32;
     let mut dif = 0f32;
-    let mut div_du = 0f32;
-    let mut div_rho_du = 0f32;
+
     super::for_fluid_neighbours(env, f, i, |j, r, r2| {
         let rho_j = env.rho0 + f.rho[j];
         let fv = env.k.f(r2.sqrt()) * f.mass[j] / rho_j;
@@ -122,12 +129,6 @@ pub fn particle(
             d -= super::dot(gh, r);
         }
         dif += 2.0 * d * fv;
-        if shifting {
-            let a = super::dot(inp.shift[j], r) * fv;
-            let b = super::dot(dui, r) * fv;
-            div_du += a - b;
-            div_rho_du += rho_j * a + rho_i * b;
-        }
     });
     let ew = inp.wall_gradient[i];
     let compression = -rho_i * div;
@@ -138,7 +139,7 @@ pub fn particle(
         c.delta_h_c0 * dif
     };
     let transport = if shifting {
-        -rho_i * div_du + div_rho_du + 2.0 * rho_i * super::dot(dui, ew)
+        super::dot(inp.shift[i], inp.grad_rho[i])
     } else {
         0.0
     };

@@ -15,29 +15,36 @@
 //! and density exchange no energy with the walls. The force the walls
 //! exert, `-2 p_i E_w,i V_i`, is exactly what the loads integrate.
 //!
-//! - Wall support: the mirror image of the particle carries its pressure
-//!   but not the hydrostatic gradient the real mirror image of the liquid
-//!   would have, so next to a wall the fluid sum supports only `B_i` of the
-//!   weight (`B_i = sum_j r_ij (x) gradW V_j`, `1/2` on a flat wall), and a
-//!   still liquid would sink along the walls. The missing part of a linear
-//!   pressure field `p_i + rho_i g . r` is `(I - B_i) rho_i g`; with the
-//!   continuum identity `B_i + M_i = gamma_i I` (`M_i = sum_b (r_b - r_i) (x) n_b W s`,
-//!   symmetric part, and the geometric Shepard factor `gamma_i`, both from
-//!   the geometry pass, so that only the walls count, not the free surface)
-//!   it is `a_W = -[(1 - gamma_i) I + M_i] g_frame,i`, with `g_frame` at rest
-//!   (no Coriolis term). It depends on the position only, never on the
-//!   pressure or the velocity, so it exchanges no energy with the acoustics;
-//!   its reaction is part of the loads ([`wall_support`]).
+//! - Wall image: the linear part of the mirror image's pressure, which
+//!   `2 p_i E_w` lacks, `a_A = -A_i grad p^_i / rho_i` with the wall image
+//!   `A_i` of the geometry pass ([`wall_image`]). The image's pressure
+//!   gradient continues the liquid's along the wall, `c0^2 (I - n n) G_i`
+//!   with the renormalised density gradient
+//!   `G_i = L_i sum_j (rho_j - rho_i) gradW V_j` (exact for a linear field)
+//!   and `n` the unit `E_w`, and takes its normal part from the walls'
+//!   Neumann condition, `rho_i (n n) g`. At rest it holds up the liquid
+//!   next to the walls; in motion it gives it the acceleration of the bulk.
+//!   Its tangential part has its adjoint in the continuity pass,
+//!   `-rho_i sum_j (v_j + v_i) . gradW V_j` with `v = L (I - n n) A u` (the
+//!   image continues the tangential velocity, as a free-slip mirror does),
+//!   and the pair does no net work; the normal part depends on the
+//!   position only (docs/solver.md). Its reaction is part of the loads.
 //! - No-slip walls add `sum_b 2 mu (u_b - u_i)_t W_ib s_b / (rho_i max(|r_ib . n_b|, dr))`
 //!   ([`wall_shear`]); free-slip walls exert no tangential stress.
 //! - Surface tension (when `sigma > 0`; continuum surface force as in
 //!   Morris 2000): `a_ST = -(sigma / rho_i) (div n)_i |c_i| n_i`, with
 //!   `(div n)_i = sum_j (n_j - n_i).(L_i gradW) V_j` and the colour gradient
 //!   `c_i = sum_j gradW V_j + E_w,i` as the surface delta.
-//! - Consistent shifting (Sun et al. 2019): `a_shift = div(u (x) du) - u div(du)`,
-//!   `sum_j [u_j (du_j . gradW) + u_i (du_i . gradW)] V_j - u_i sum_j (du_j - du_i) . gradW V_j`,
-//!   with the mirror image's part `2 (du_i . E_w) (u_i + (u_i . e) e)`,
-//!   `e = E_w / |E_w|` (exact for a flat wall).
+//! - Consistent shifting (Sun et al. 2019): the particle moves at
+//!   `u + du`, so its velocity is transported by `div(u (x) du) - u div(du)
+//!   = (du . grad) u`, written `sum_j (u_j - u_i) ((L_i du_i) . gradW) V_j`:
+//!   exact for a linear velocity field and zero for a uniform one. (Sun's
+//!   symmetric sums `sum_j (u_j du_j + u_i du_i) . gradW V_j` carry the
+//!   arrangement's zero-order error `2 u_i (du_i . E_i)`; the density
+//!   counterpart of that error, `2 rho_i du_i . E_i`, outweighs the
+//!   hydrostatic `du . grad rho` it is meant to give by a factor of six in
+//!   a relaxed arrangement, docs/solver.md.) The mirror image adds nothing:
+//!   its velocity gradient is the liquid's.
 
 use super::{Env, FluidView, FrameAcc, Sym, V3};
 use crate::audit::{AccTerm, AccTerms};
@@ -80,10 +87,10 @@ impl Consts {
 pub struct Inputs<'a> {
     /// `E_w = sum_b W n s`.
     pub wall_gradient: &'a [V3],
-    /// Geometric Shepard factors.
-    pub gamma: &'a [f32],
-    /// Wall moments `M` (symmetric part).
-    pub wall_moment: &'a [Sym],
+    /// Wall images `A`.
+    pub wall_image: &'a [Sym],
+    /// Renormalised density gradients `G`.
+    pub grad_rho: &'a [V3],
     /// Shifting velocities (consistent shifting only).
     pub shift: &'a [V3],
     /// Unit surface normals (surface tension only).
@@ -108,18 +115,26 @@ pub fn wall_shear(mu: f32, u: V3, n: V3, r: V3, ws: f32, dr: f32) -> V3 {
     ]
 }
 
-/// The wall support `a_W = -[(1 - gamma) I + M] g` of a particle with
-/// Shepard factor `gamma` and wall moment `M` under the frame gravity `g`
-/// (see the module docs); the tank feels `-m a_W`.
+/// The wall image's acceleration `-A [c0^2 (I - n n) G + rho (n n) g] / rho`
+/// of a particle of density `rho`, with `n` the unit wall sum `ew` and `g`
+/// the frame's body force at rest: the image continues the tangential
+/// pressure gradient of the liquid and takes the normal one from the
+/// walls' Neumann condition, `dp/dn = rho g . n`. The tank feels `-m`
+/// times it.
 #[inline(always)]
-pub fn wall_support(gamma: f32, m: &Sym, g: V3) -> V3 {
-    let mg = super::sym_mul(m, g);
-    let k = 1.0 - gamma;
-    [
-        -(k * g[0] + mg[0]),
-        -(k * g[1] + mg[1]),
-        -(k * g[2] + mg[2]),
-    ]
+pub fn wall_image(c2: f32, rho: f32, a: &Sym, grad_rho: V3, ew: V3, g: V3) -> V3 {
+    let e2 = super::dot(ew, ew);
+    let (gn, tn) = if e2 > 0.0 {
+        (super::dot(grad_rho, ew) / e2, super::dot(g, ew) / e2)
+    } else {
+        (0.0, 0.0)
+    };
+    let gp = [
+        c2 * (grad_rho[0] - gn * ew[0]) + rho * tn * ew[0],
+        c2 * (grad_rho[1] - gn * ew[1]) + rho * tn * ew[1],
+        c2 * (grad_rho[2] - gn * ew[2]) + rho * tn * ew[2],
+    ];
+    super::scale(-1.0 / rho, super::sym_mul(a, gp))
 }
 
 /// Acceleration and fluid-neighbour count of particle `i`; with `audit`,
@@ -149,7 +164,7 @@ pub fn particle(
     let mut col = [0f32; 3];
     let mut divn = 0f32;
     let mut tr = [0f32; 3];
-    let mut div_du = 0f32;
+    let ldu = if shifting { super::sym_mul(&inp.l[i], dui) } else { [0.0; 3] };
     let mut nb = 0u32;
     super::for_fluid_neighbours(env, f, i, |j, r, r2| {
         nb += 1;
@@ -164,14 +179,11 @@ pub fn particle(
             divn += super::dot(super::sub(inp.normal[j], ni), lr) * fv;
         }
         if shifting {
-            let duj = inp.shift[j];
+            let a = super::dot(ldu, r) * fv;
             let uj = f.vel[j];
-            let a = super::dot(duj, r) * fv;
-            let b = super::dot(dui, r) * fv;
             for k in 0..3 {
-                tr[k] += uj[k] * a + ui[k] * b;
+                tr[k] += (uj[k] - ui[k]) * a;
             }
-            div_du += a - b;
         }
     });
     let ew = inp.wall_gradient[i];
@@ -187,7 +199,14 @@ pub fn particle(
     }
     let inv_rho = 1.0 / rho_i;
     let g = fr.at(xi, ui);
-    let a_w = wall_support(inp.gamma[i], &inp.wall_moment[i], fr.at(xi, [0.0; 3]));
+    let a_w = wall_image(
+        env.c2,
+        rho_i,
+        &inp.wall_image[i],
+        inp.grad_rho[i],
+        inp.wall_gradient[i],
+        fr.at(xi, [0.0; 3]),
+    );
     let mut acc = [0f32; 3];
     let mut a_vis = [0f32; 3];
     for k in 0..3 {
@@ -202,25 +221,14 @@ pub fn particle(
     }
     let mut a_sh = [0f32; 3];
     if shifting {
-        // The mirror image's part, flat-wall form.
-        let e2 = super::dot(ew, ew);
-        if e2 > 0.0 {
-            let un = super::dot(ui, ew) / e2;
-            let k = 2.0 * super::dot(dui, ew);
-            for m in 0..3 {
-                tr[m] += k * (ui[m] + un * ew[m]);
-            }
-        }
-        for k in 0..3 {
-            a_sh[k] = tr[k] - ui[k] * div_du;
-        }
+        a_sh = tr;
         super::axpy(&mut acc, 1.0, a_sh);
     }
     if let Some(t) = audit {
         *t = [[0.0; 3]; crate::audit::N_ACC];
         t[AccTerm::PressureFluid as usize] = super::scale(-inv_rho, accp);
         t[AccTerm::PressureWall as usize] = super::scale(-inv_rho, accw);
-        t[AccTerm::WallSupport as usize] = a_w;
+        t[AccTerm::WallImage as usize] = a_w;
         t[AccTerm::Viscous as usize] = a_vis;
         t[AccTerm::SurfaceTension as usize] = a_st;
         t[AccTerm::Frame as usize] = g;
