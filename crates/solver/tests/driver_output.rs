@@ -32,6 +32,7 @@ fn row(t: f64, k: u64) -> TimeSeriesRow {
             potential: -t / 3.0,
         }),
         audit: None,
+        probes: vec![],
         dt: 1e-4 / 3.0,
         u_max: 0.7 * t,
         counters: GuardCounters {
@@ -44,18 +45,20 @@ fn row(t: f64, k: u64) -> TimeSeriesRow {
 
 #[test]
 fn header_follows_output_switches() {
-    let all = timeseries_header(Columns {
+    let all = timeseries_header(&Columns {
         loads: true,
         energies: true,
         audit: false,
+        probes: vec![],
     });
     assert_eq!(all.len(), 2 + 18 + 2 + 5);
     assert_eq!(&all[..4], &["t", "angle_deg", "Fx", "Fy"]);
-    assert!(all.contains(&"Mz_world") && all.contains(&"Mz_fluid") && all.contains(&"Ekin"));
-    let bare = timeseries_header(Columns {
+    assert!(["Mz_world", "Mz_fluid", "Ekin"].iter().all(|c| all.iter().any(|a| a == c)));
+    let bare = timeseries_header(&Columns {
         loads: false,
         energies: false,
         audit: false,
+        probes: vec![],
     });
     assert_eq!(
         bare,
@@ -69,18 +72,35 @@ fn header_follows_output_switches() {
             "density_clamped"
         ]
     );
-    assert!(!timeseries_header(Columns {
+    assert!(!timeseries_header(&Columns {
         loads: false,
         energies: true,
-        audit: false
+        audit: false,
+        probes: vec![],
     })
-    .contains(&"Fx"));
-    assert!(!timeseries_header(Columns {
+    .iter()
+    .any(|c| c == "Fx"));
+    assert!(!timeseries_header(&Columns {
         loads: true,
         energies: false,
-        audit: false
+        audit: false,
+        probes: vec![],
     })
-    .contains(&"Epot"));
+    .iter()
+    .any(|c| c == "Epot"));
+}
+
+#[test]
+fn probe_columns_follow_the_scene_order() {
+    let h = timeseries_header(&Columns {
+        loads: false,
+        energies: false,
+        audit: false,
+        probes: vec!["H2".into(), "P1".into()],
+    });
+    let at = |c: &str| h.iter().position(|a| a == c).unwrap();
+    assert!(at("probe_H2") + 1 == at("probe_P1"), "{h:?}");
+    assert_eq!(h.len(), 7 + 2);
 }
 
 #[test]
@@ -93,6 +113,7 @@ fn rows_round_trip_exactly_with_world_frame_loads() {
             loads: true,
             energies: true,
             audit: false,
+            probes: vec![],
         },
     )
     .unwrap();
@@ -134,6 +155,7 @@ fn resume_truncates_to_checkpoint_rows() {
             loads: false,
             energies: true,
             audit: false,
+            probes: vec![],
         },
     )
     .unwrap();
@@ -151,6 +173,7 @@ fn resume_truncates_to_checkpoint_rows() {
             loads: false,
             energies: true,
             audit: false,
+            probes: vec![],
         },
         4,
     )
@@ -168,6 +191,7 @@ fn resume_truncates_to_checkpoint_rows() {
             loads: true,
             energies: true,
             audit: false,
+            probes: vec![],
         },
         2,
     )
@@ -180,6 +204,7 @@ fn resume_truncates_to_checkpoint_rows() {
             loads: false,
             energies: true,
             audit: false,
+            probes: vec![],
         },
         9,
     )
@@ -198,6 +223,7 @@ fn filtered_moments_and_amplitudes() {
             loads: true,
             energies: false,
             audit: false,
+            probes: vec![],
         },
     )
     .unwrap();
@@ -249,6 +275,7 @@ fn filtered_moments_and_amplitudes() {
             loads: false,
             energies: true,
             audit: false,
+            probes: vec![],
         },
     )
     .unwrap();
