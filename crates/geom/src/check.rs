@@ -1,124 +1,18 @@
 //! Mesh checks and repairs: welding, degenerate-triangle removal, the
 //! topology report, orientation, unit conversion and affine transforms.
 //!
-//! All operations work on [`Mesh`] in place. Edge topology is computed by
-//! sorting half-edges (no hash maps), so a 1M-triangle mesh is analysed in a
-//! fraction of a second.
+//! All operations work on [`Mesh`] in place; edge topology comes from
+//! [`crate::topology`].
 
 // Index loops over small fixed arrays and parallel arrays read best as such.
 #![allow(clippy::needless_range_loop)]
 
 use crate::error::{GeomError, Result};
 use crate::mesh::{Aabb, Mesh, Units};
-use crate::sdf::{cross, dot, norm, sub};
+use crate::topology::{EdgeCounts, EdgeTable, EdgeUse, UnionFind};
+use crate::vec3::{cross, dot, norm, solid_angle, sub};
 use rayon::prelude::*;
 use serde::Serialize;
-
-/// Union-find with path halving; the root of a set is its smallest member.
-pub(crate) struct UnionFind {
-    parent: Vec<u32>,
-}
-
-impl UnionFind {
-    /// `n` singleton sets.
-    pub(crate) fn new(n: usize) -> Self {
-        UnionFind {
-            parent: (0..n as u32).collect(),
-        }
-    }
-    /// Root (smallest member) of the set of `i`.
-    pub(crate) fn find(&mut self, mut i: u32) -> u32 {
-        while self.parent[i as usize] != i {
-            let g = self.parent[self.parent[i as usize] as usize];
-            self.parent[i as usize] = g;
-            i = g;
-        }
-        i
-    }
-    /// Merge the sets of `a` and `b`; the smaller root wins.
-    pub(crate) fn union(&mut self, a: u32, b: u32) {
-        let (ra, rb) = (self.find(a), self.find(b));
-        if ra < rb {
-            self.parent[rb as usize] = ra;
-        } else if rb < ra {
-            self.parent[ra as usize] = rb;
-        }
-    }
-}
-
-/// One undirected edge of the mesh and the triangles that use it.
-pub(crate) struct EdgeRun {
-    /// Smaller vertex index.
-    pub(crate) a: u32,
-    /// Larger vertex index.
-    pub(crate) b: u32,
-    /// Range into [`EdgeTable::half`].
-    pub(crate) start: usize,
-    /// Number of triangles using the edge.
-    pub(crate) count: usize,
-}
-
-/// Half-edges of a mesh sorted by undirected edge.
-pub(crate) struct EdgeTable {
-    /// `(edge key, 3 * triangle + slot)`, sorted by key; slot `k` is the edge
-    /// from corner `k` to corner `(k + 1) % 3`.
-    pub(crate) half: Vec<(u64, u32)>,
-    /// Runs of equal keys: one per undirected edge.
-    pub(crate) runs: Vec<EdgeRun>,
-}
-
-impl EdgeTable {
-    /// Build the table; half-edges whose two ends are the same vertex are
-    /// left out (they belong to degenerate triangles and bound nothing).
-    pub(crate) fn new(triangles: &[[u32; 3]]) -> Self {
-        // Three entries per triangle (an indexed collect); half-edges with
-        // equal ends get the key u64::MAX, sort last and are cut off.
-        let mut half: Vec<(u64, u32)> = vec![(0, 0); 3 * triangles.len()];
-        half.par_chunks_mut(3)
-            .zip(triangles.par_iter())
-            .enumerate()
-            .for_each(|(t, (h, tri))| {
-                for k in 0..3 {
-                    let (u, v) = (tri[k], tri[(k + 1) % 3]);
-                    let (a, b) = if u < v { (u, v) } else { (v, u) };
-                    let key = if u == v {
-                        u64::MAX
-                    } else {
-                        ((a as u64) << 32) | b as u64
-                    };
-                    h[k] = (key, (3 * t + k) as u32);
-                }
-            });
-        half.par_sort_unstable();
-        while half.last().is_some_and(|h| h.0 == u64::MAX) {
-            half.pop();
-        }
-        let mut runs = Vec::with_capacity(half.len() / 2 + 1);
-        let mut i = 0;
-        while i < half.len() {
-            let key = half[i].0;
-            let mut j = i + 1;
-            while j < half.len() && half[j].0 == key {
-                j += 1;
-            }
-            runs.push(EdgeRun {
-                a: (key >> 32) as u32,
-                b: key as u32,
-                start: i,
-                count: j - i,
-            });
-            i = j;
-        }
-        EdgeTable { half, runs }
-    }
-
-    /// True when half-edge `h` (a `3 * t + slot` code) runs from the smaller
-    /// to the larger vertex index.
-    pub(crate) fn forward(triangles: &[[u32; 3]], h: u32) -> bool {
-        let (t, k) = ((h / 3) as usize, (h % 3) as usize);
-        triangles[t][k] < triangles[t][(k + 1) % 3]
-    }
-}
 
 /// Topology and size report of a mesh ([`Mesh::check`]); printed as JSON by
 /// the command line.
@@ -449,25 +343,14 @@ impl Mesh {
         let nt = self.triangles.len();
         let mut warnings = Vec::new();
         let edges = EdgeTable::new(&self.triangles);
-        let mut boundary = 0;
-        let mut non_manifold = 0;
-        let mut inconsistent = 0;
+        let EdgeCounts {
+            boundary,
+            non_manifold,
+            inconsistent,
+        } = edges.counts(&self.triangles);
         let mut uf = UnionFind::new(nt);
         let (mut e_min, mut e_max, mut e_sum) = (f64::INFINITY, 0.0f64, 0.0);
         for run in &edges.runs {
-            match run.count {
-                1 => boundary += 1,
-                2 => {
-                    let h0 = edges.half[run.start].1;
-                    let h1 = edges.half[run.start + 1].1;
-                    if EdgeTable::forward(&self.triangles, h0)
-                        == EdgeTable::forward(&self.triangles, h1)
-                    {
-                        inconsistent += 1;
-                    }
-                }
-                _ => non_manifold += 1,
-            }
             let t0 = edges.half[run.start].1 / 3;
             for h in &edges.half[run.start + 1..run.start + run.count] {
                 uf.union(t0, h.1 / 3);
@@ -627,12 +510,10 @@ impl Mesh {
         let mut fill = offs.clone();
         let mut adj = vec![(0u32, false); offs[nt]];
         for run in &edges.runs {
-            if run.count == 2 {
-                let h0 = edges.half[run.start].1;
-                let h1 = edges.half[run.start + 1].1;
-                let same = EdgeTable::forward(&self.triangles, h0)
-                    == EdgeTable::forward(&self.triangles, h1);
-                let (t0, t1) = ((h0 / 3) as usize, (h1 / 3) as usize);
+            if let EdgeUse::Manifold { consistent } = edges.usage(run, &self.triangles) {
+                let same = !consistent;
+                let h = edges.halves(run);
+                let (t0, t1) = ((h[0].1 / 3) as usize, (h[1].1 / 3) as usize);
                 adj[fill[t0]] = (t1 as u32, same);
                 fill[t0] += 1;
                 adj[fill[t1]] = (t0 as u32, same);
@@ -749,7 +630,7 @@ impl Mesh {
                     }
                     let w: f64 = tris_of[d]
                         .par_iter()
-                        .map(|&t| crate::sdf::solid_angle(self.corners(t), p))
+                        .map(|&t| solid_angle(self.corners(t), p))
                         .sum::<f64>()
                         / (4.0 * std::f64::consts::PI);
                     if w.abs() > 0.5 {

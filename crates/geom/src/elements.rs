@@ -12,7 +12,7 @@
 
 use crate::error::{GeomError, Result};
 use crate::mesh::Mesh;
-use crate::sdf::{add, cross, dot, norm, scale, sub};
+use crate::vec3::{add, cross, dot, norm, scale, sub};
 use rayon::prelude::*;
 
 /// Boundary elements, structure of arrays. Normals point out of the fluid.

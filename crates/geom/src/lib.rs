@@ -23,6 +23,8 @@ pub mod mesh;
 pub mod prepare;
 pub mod sdf;
 pub mod shapes;
+pub(crate) mod topology;
+pub(crate) mod vec3;
 
 pub use elements::BoundaryElements;
 pub use error::{GeomError, Result};

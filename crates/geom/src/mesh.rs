@@ -1,5 +1,6 @@
 //! The triangle mesh model shared by readers, checks, shapes and elements.
 
+use crate::vec3::{cross, dot, norm, sub};
 use serde::{Deserialize, Serialize};
 
 /// Axis-aligned bounding box.
@@ -93,17 +94,6 @@ pub struct Mesh {
     pub group_names: Vec<String>,
 }
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
 impl Mesh {
     /// Number of triangles.
     pub fn len(&self) -> usize {
@@ -129,8 +119,7 @@ impl Mesh {
     }
     /// Area of triangle `t`.
     pub fn triangle_area(&self, t: usize) -> f64 {
-        let n = self.area_vector2(t);
-        0.5 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt()
+        0.5 * norm(self.area_vector2(t))
     }
     /// Total surface area (sum over triangles).
     pub fn area(&self) -> f64 {
@@ -150,8 +139,7 @@ impl Mesh {
             .map(|t| {
                 let [a, b, c] = self.corners(t);
                 let (a, b, c) = (sub(a, o), sub(b, o), sub(c, o));
-                let bc = cross(b, c);
-                (a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2]) / 6.0
+                dot(a, cross(b, c)) / 6.0
             })
             .sum()
     }

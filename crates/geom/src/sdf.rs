@@ -16,9 +16,10 @@
 // Index loops over small fixed arrays and parallel arrays read best as such.
 #![allow(clippy::needless_range_loop)]
 
-use crate::check::EdgeTable;
 use crate::error::{GeomError, Result};
 use crate::mesh::{Aabb, Mesh};
+use crate::topology::{EdgeCounts, EdgeTable};
+use crate::vec3::{add, cross, dot, norm, scale, solid_angle, sub};
 use rayon::prelude::*;
 
 /// A signed distance field: negative inside the tank (the fluid region).
@@ -30,49 +31,6 @@ pub trait Sdf: Sync {
     fn signed_distance_batch(&self, pts: &[[f64; 3]]) -> Vec<f64> {
         pts.par_iter().map(|&p| self.signed_distance(p)).collect()
     }
-}
-
-#[inline(always)]
-pub(crate) fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-#[inline(always)]
-pub(crate) fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-#[inline(always)]
-pub(crate) fn scale(a: [f64; 3], s: f64) -> [f64; 3] {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-#[inline(always)]
-pub(crate) fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-#[inline(always)]
-pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-#[inline(always)]
-pub(crate) fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
-}
-
-/// Signed solid angle of triangle `t` seen from `p` (Van Oosterom &
-/// Strackee); positive when `p` is on the inner side of a counter-clockwise
-/// (seen from outside) triangle. Divided by `4 pi` and summed over a closed
-/// outward mesh it is the winding number: 1 inside, 0 outside.
-pub(crate) fn solid_angle(t: [[f64; 3]; 3], p: [f64; 3]) -> f64 {
-    let a = sub(t[0], p);
-    let b = sub(t[1], p);
-    let c = sub(t[2], p);
-    let (la, lb, lc) = (norm(a), norm(b), norm(c));
-    let num = dot(a, cross(b, c));
-    let den = la * lb * lc + dot(a, b) * lc + dot(a, c) * lb + dot(b, c) * la;
-    2.0 * num.atan2(den)
 }
 
 /// Closest point on segment `a + s d`, `s` in [0, 1], to `p`.
@@ -774,24 +732,16 @@ impl MeshSdf {
         let edges = EdgeTable::new(&mesh.triangles);
         let mut edge_of = vec![[u32::MAX; 3]; nt];
         let mut edge_normal = vec![[0.0; 3]; edges.runs.len()];
-        let (mut boundary, mut non_manifold, mut inconsistent) = (0usize, 0usize, 0usize);
+        let EdgeCounts {
+            boundary,
+            non_manifold,
+            inconsistent,
+        } = edges.counts(&mesh.triangles);
         for (e, run) in edges.runs.iter().enumerate() {
-            let hs = &edges.half[run.start..run.start + run.count];
-            for h in hs {
+            for h in edges.halves(run) {
                 let (t, k) = ((h.1 / 3) as usize, (h.1 % 3) as usize);
                 edge_of[t][k] = e as u32;
                 edge_normal[e] = add(edge_normal[e], face_normal[t]);
-            }
-            match run.count {
-                1 => boundary += 1,
-                2 => {
-                    if EdgeTable::forward(&mesh.triangles, hs[0].1)
-                        == EdgeTable::forward(&mesh.triangles, hs[1].1)
-                    {
-                        inconsistent += 1;
-                    }
-                }
-                _ => non_manifold += 1,
             }
         }
         drop(edges);
