@@ -2,7 +2,7 @@
 //! topology report, orientation, unit conversion and affine transforms.
 //!
 //! All operations work on [`Mesh`] in place; edge topology comes from
-//! [`crate::topology`].
+//! the `topology` module.
 
 // Index loops over small fixed arrays and parallel arrays read best as such.
 #![allow(clippy::needless_range_loop)]

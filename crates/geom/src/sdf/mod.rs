@@ -13,10 +13,10 @@
 //! expansion per BVH node (Barill et al. 2018; accurate to a few 1e-2,
 //! ample to tell 1 from 0).
 //!
-//! One concern per file: [`triangle`] (closest point on a triangle),
-//! [`bvh`] (the binary hierarchy and its build), [`bvh4`] (the four-wide
-//! copy and the closest-point traversal), [`sign`] (pseudo-normals),
-//! [`winding`] (winding numbers), [`ray`] (vertical rays), [`batch`]
+//! One concern per file: `triangle` (closest point on a triangle),
+//! `bvh` (the binary hierarchy and its build), `bvh4` (the four-wide
+//! copy and the closest-point traversal), `sign` (pseudo-normals),
+//! `winding` (winding numbers), `ray` (vertical rays), `batch`
 //! (batched queries).
 
 // Index loops over small fixed arrays and parallel arrays read best as such.
