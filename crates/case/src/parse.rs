@@ -354,6 +354,18 @@ fn validate_baffles(baffles: &[Baffle], half_extent: f64, max_hole: f64) -> Resu
     Ok(())
 }
 
+/// Crown and knuckle radii of torispherical heads: the given ones, else the
+/// defaults `2 radius` and `0.2 radius`. The same as
+/// `slosh_geom::Heads::torispherical_radii`, which this crate cannot call (it
+/// does not depend on the geometry); a test of `slosh-seed` keeps the
+/// defaults, the head depth and the validity rule of the two equal.
+fn torispherical_radii(radius: f64, crown: Option<f64>, knuckle: Option<f64>) -> (f64, f64) {
+    (
+        crown.unwrap_or(2.0 * radius),
+        knuckle.unwrap_or(0.2 * radius),
+    )
+}
+
 fn validate_tank(tank: &Tank) -> Result<(), SceneError> {
     match tank {
         Tank::Cylinder {
@@ -372,8 +384,8 @@ fn validate_tank(tank: &Tank) -> Result<(), SceneError> {
                 non_negative("tank.length", *length)?;
             }
             if *heads == Heads::Torispherical {
-                let crown = crown_radius.unwrap_or(2.0 * radius);
-                let knuckle = knuckle_radius.unwrap_or(0.2 * radius);
+                // The rule of `slosh_geom::Heads::validate`: 0 < knuckle < radius <= crown.
+                let (crown, knuckle) = torispherical_radii(*radius, *crown_radius, *knuckle_radius);
                 positive("tank.crown_radius", crown)?;
                 positive("tank.knuckle_radius", knuckle)?;
                 if crown < *radius {
@@ -511,8 +523,7 @@ impl Tank {
             Heads::Hemispherical => r,
             Heads::Ellipsoidal => 0.5 * r,
             Heads::Torispherical => {
-                let rc = crown_radius.unwrap_or(2.0 * r);
-                let rk = knuckle_radius.unwrap_or(0.2 * r);
+                let (rc, rk) = torispherical_radii(r, *crown_radius, *knuckle_radius);
                 rc - ((rc - rk).powi(2) - (r - rk).powi(2)).max(0.0).sqrt()
             }
         })

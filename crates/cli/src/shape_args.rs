@@ -48,15 +48,12 @@ impl ShapeArgs {
                     "hemispherical" => Heads::Hemispherical,
                     "ellipsoidal" => Heads::Ellipsoidal,
                     "torispherical" => {
-                        let Heads::Torispherical { crown, knuckle } =
-                            Heads::torispherical_default(self.radius)
-                        else {
-                            unreachable!("torispherical_default gives torispherical heads")
-                        };
-                        Heads::Torispherical {
-                            crown: self.crown_radius.unwrap_or(crown),
-                            knuckle: self.knuckle_radius.unwrap_or(knuckle),
-                        }
+                        let (crown, knuckle) = Heads::torispherical_radii(
+                            self.radius,
+                            self.crown_radius,
+                            self.knuckle_radius,
+                        );
+                        Heads::Torispherical { crown, knuckle }
                     }
                     other => bail!(
                         "--heads: expected flat, hemispherical, ellipsoidal or torispherical, got `{other}`"

@@ -689,6 +689,8 @@ fn validate_names_the_field() {
         ),
         "heads.knuckle"
     );
+    // A crown smaller than the radius is blamed first, even when the
+    // knuckle exceeds it too.
     assert_eq!(
         bad(
             1.0,
@@ -696,6 +698,18 @@ fn validate_names_the_field() {
             Heads::Torispherical {
                 crown: 0.5,
                 knuckle: 0.6
+            }
+        ),
+        "heads.crown"
+    );
+    // A knuckle equal to the radius leaves no torus (and no crown).
+    assert_eq!(
+        bad(
+            1.0,
+            1.0,
+            Heads::Torispherical {
+                crown: 2.0,
+                knuckle: 1.0
             }
         ),
         "heads.knuckle"

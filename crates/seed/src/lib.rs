@@ -666,8 +666,10 @@ pub fn seed(scene: &Scene, scene_dir: &Path) -> Result<(Case, SeedReport)> {
         ..
     } = &mut resolved.tank
     {
-        crown_radius.get_or_insert(2.0 * *radius);
-        knuckle_radius.get_or_insert(0.2 * *radius);
+        let (crown, knuckle) =
+            slosh_geom::Heads::torispherical_radii(*radius, *crown_radius, *knuckle_radius);
+        *crown_radius = Some(crown);
+        *knuckle_radius = Some(knuckle);
     }
     let mut input_hashes = tank.input_hashes.clone();
     if let Some(t) = &scene.motion.table {

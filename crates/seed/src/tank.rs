@@ -146,10 +146,11 @@ pub fn analytic_tank(tank: &scene::Tank) -> Option<GeomTank> {
                 scene::Heads::Flat => Heads::Flat,
                 scene::Heads::Hemispherical => Heads::Hemispherical,
                 scene::Heads::Ellipsoidal => Heads::Ellipsoidal,
-                scene::Heads::Torispherical => Heads::Torispherical {
-                    crown: crown_radius.unwrap_or(2.0 * radius),
-                    knuckle: knuckle_radius.unwrap_or(0.2 * radius),
-                },
+                scene::Heads::Torispherical => {
+                    let (crown, knuckle) =
+                        Heads::torispherical_radii(*radius, *crown_radius, *knuckle_radius);
+                    Heads::Torispherical { crown, knuckle }
+                }
             };
             Some(GeomTank {
                 shape: Shape::Cylinder {

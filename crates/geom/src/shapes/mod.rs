@@ -21,7 +21,7 @@
 //!   heads; vertical cylinders are closed form throughout.
 //!
 //! Torispherical heads: crown (dish) radius `Rc >= R`, knuckle radius
-//! `0 < rk <= R`. The knuckle is a torus of tube radius `rk` whose centre
+//! `0 < rk < R` ([`Heads::validate`]). The knuckle is a torus of tube radius `rk` whose centre
 //! circle has radius `R - rk` in the tangent plane; the crown is a sphere of
 //! radius `Rc` centred on the axis, `d = sqrt((Rc - rk)^2 - (R - rk)^2)`
 //! inside the tangent plane. They meet tangentially at the angle
@@ -137,35 +137,7 @@ impl Shape {
                         "must be positive for flat heads (the tank would have no volume)",
                     ));
                 }
-                if let Heads::Torispherical { crown, knuckle } = heads {
-                    positive("heads.crown", crown)?;
-                    positive("heads.knuckle", knuckle)?;
-                    if knuckle > crown {
-                        return Err(GeomError::param(
-                            "heads.knuckle",
-                            format!(
-                                "knuckle radius {knuckle} m exceeds the crown radius {crown} m"
-                            ),
-                        ));
-                    }
-                    if knuckle > radius {
-                        return Err(GeomError::param(
-                            "heads.knuckle",
-                            format!(
-                                "knuckle radius {knuckle} m exceeds the cylinder radius {radius} m"
-                            ),
-                        ));
-                    }
-                    if crown < radius {
-                        return Err(GeomError::param(
-                            "heads.crown",
-                            format!(
-                                "crown radius {crown} m is smaller than the cylinder radius {radius} m"
-                            ),
-                        ));
-                    }
-                }
-                Ok(())
+                heads.validate(radius)
             }
             Shape::Box { size } => {
                 for (k, &s) in size.iter().enumerate() {
