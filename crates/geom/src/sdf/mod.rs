@@ -135,15 +135,8 @@ impl MeshSdf {
         let corners: Vec<[[f64; 3]; 3]> =
             (0..nt).into_par_iter().map(|t| mesh.corners(t)).collect();
         let (idx, nodes) = bvh::build(&corners);
-        let SignData {
-            face_normal,
-            edge_of,
-            edge_normal,
-            vertex_normal,
-            method,
-            sign_flip,
-            warnings,
-        } = SignData::new(mesh, &corners);
+        let sign = SignData::new(mesh, &corners);
+        let face_normal = &sign.face_normal;
         let slot_normal: Vec<[f64; 3]> = idx.iter().map(|&t| face_normal[t as usize]).collect();
         let slot_tri: Vec<[[f64; 3]; 4]> = idx
             .par_iter()
@@ -160,7 +153,7 @@ impl MeshSdf {
         let slot_feat: Vec<[u32; 6]> = idx
             .iter()
             .map(|&t| {
-                let (v, e) = (mesh.triangles[t as usize], edge_of[t as usize]);
+                let (v, e) = (mesh.triangles[t as usize], sign.edge_of[t as usize]);
                 [v[0], v[1], v[2], e[0], e[1], e[2]]
             })
             .collect();
@@ -173,16 +166,16 @@ impl MeshSdf {
             triangles: mesh.triangles.clone(),
             vertices: mesh.vertices.clone(),
             slot_normal,
-            vertex_normal,
+            vertex_normal: sign.vertex_normal,
             slot_feat,
-            edge_normal,
+            edge_normal: sign.edge_normal,
             far: Vec::new(),
-            method,
-            sign_flip,
+            method: sign.method,
+            sign_flip: sign.sign_flip,
             bbox: mesh.bbox(),
-            warnings,
+            warnings: sign.warnings,
         };
-        if method == SignMethod::WindingNumber {
+        if sdf.method == SignMethod::WindingNumber {
             sdf.build_far();
         }
         Ok(sdf)
