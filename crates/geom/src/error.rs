@@ -30,27 +30,42 @@ pub enum GeomError {
     /// The file could not be opened or read.
     #[error("{path}: {source}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// The cause.
         #[source]
         source: std::io::Error,
     },
     /// The file's content does not match its format.
     #[error("{path}{sep}{loc}: {msg}", sep = if matches!(.loc, Location::File) { "" } else { ": " })]
     Parse {
+        /// The file.
         path: PathBuf,
+        /// Where in the file.
         loc: Location,
+        /// What is wrong, and what was expected.
         msg: String,
     },
     /// The file is of a format slosh does not read (e.g. a Fluent .msh).
     #[error("{path}: {msg}")]
-    Unsupported { path: PathBuf, msg: String },
+    Unsupported {
+        /// The file.
+        path: PathBuf,
+        /// What the file is, and what to do instead.
+        msg: String,
+    },
     /// The mesh is unusable for the requested operation (e.g. the SDF of an
     /// open mesh without a fallback, no triangles left after cleaning).
     #[error("invalid mesh: {0}")]
     InvalidMesh(String),
     /// An analytic shape or an option has an invalid parameter.
     #[error("invalid parameter `{name}`: {msg}")]
-    InvalidParameter { name: String, msg: String },
+    InvalidParameter {
+        /// The parameter, e.g. `heads.knuckle`.
+        name: String,
+        /// What is wrong, and what was expected.
+        msg: String,
+    },
 }
 
 impl GeomError {

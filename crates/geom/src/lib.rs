@@ -14,6 +14,8 @@
 //! - Signed distance is negative inside the tank (in the fluid region).
 //! - Library functions return [`GeomError`]; nothing panics on user input.
 
+#![warn(missing_docs)]
+
 pub mod check;
 pub mod clip;
 pub mod elements;

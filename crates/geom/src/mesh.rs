@@ -6,7 +6,9 @@ use serde::{Deserialize, Serialize};
 /// Axis-aligned bounding box.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Aabb {
+    /// Smallest corner (m).
     pub min: [f64; 3],
+    /// Largest corner (m).
     pub max: [f64; 3],
 }
 
@@ -44,10 +46,14 @@ impl Aabb {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Units {
+    /// Metres.
     #[default]
     M,
+    /// Centimetres.
     Cm,
+    /// Millimetres.
     Mm,
+    /// Inches.
     In,
 }
 
