@@ -14,6 +14,8 @@
 //! - Signed distance is negative inside the tank (in the fluid region).
 //! - Library functions return [`GeomError`]; nothing panics on user input.
 
+#![warn(missing_docs)]
+
 pub mod check;
 pub mod clip;
 pub mod elements;
@@ -23,6 +25,8 @@ pub mod mesh;
 pub mod prepare;
 pub mod sdf;
 pub mod shapes;
+pub(crate) mod topology;
+pub(crate) mod vec3;
 
 pub use elements::BoundaryElements;
 pub use error::{GeomError, Result};

@@ -166,8 +166,9 @@ fn validate_tank(tank: &Tank) -> Result<(), SceneError> {
                 non_negative("tank.length", *length)?;
             }
             if *heads == Heads::Torispherical {
-                let crown = crown_radius.unwrap_or(2.0 * radius);
-                let knuckle = knuckle_radius.unwrap_or(0.2 * radius);
+                // The rule of `slosh_geom::Heads::validate`: 0 < knuckle < radius <= crown.
+                let (crown, knuckle) =
+                    super::tank::torispherical_radii(*radius, *crown_radius, *knuckle_radius);
                 positive("tank.crown_radius", crown)?;
                 positive("tank.knuckle_radius", knuckle)?;
                 if crown < *radius {
