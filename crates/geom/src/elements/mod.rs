@@ -1,19 +1,74 @@
 //! Boundary elements for the boundary-integral walls.
 //!
-//! Every mesh triangle is split by regular midpoint subdivision into `4^k`
-//! congruent sub-triangles, `k` chosen per triangle so that the longest
-//! sub-edge is at most the target size. All sub-triangles of a triangle are
-//! coplanar with it and have exactly a quarter of the area per level, so
-//! the element areas are set to `A / 4^k`: the total area is preserved up to
-//! round-off.
+//! Each element is a one-point quadrature of the wall: centroid, area,
+//! unit normal (out of the fluid) and a unit tangent orthogonal to it.
+//! Elements need not be conforming. They are sized to a length `size`
+//! (the particle spacing times `resolution.element_size`), whatever the
+//! size of the mesh triangles:
+//!
+//! - **Rule.** Elements have an area of about `size^2`: in
+//!   `[AREA_MIN, AREA_MAX] size^2 = [0.5, 1.5] size^2` except where a
+//!   smooth region is smaller than `0.5 size^2` or a boundary cell cannot
+//!   be merged within the limits; every element lies within
+//!   `MAX_RADIUS size = 1.06 size` of its centroid (the circumradius of a
+//!   square of side `1.5 size`), so the one-point rule stays accurate.
+//! - **Regions.** The mesh is split into smooth regions: triangles of one
+//!   group joined across shared edges whose normals turn by less than
+//!   `CREASE_ANGLE_DEG` (30 degrees). Elements never span two regions, so
+//!   groups are never merged and creases stay sharp.
+//! - **Planar and cylindrical regions** (box faces, flat heads, baffles,
+//!   cylindrical shells) get a grid of `size x size` cells in their chart
+//!   (axial and angular coordinates on a cylinder); triangles are clipped
+//!   exactly against the cells, so a mesh coarser than `size` is refined
+//!   and a finer one coarsened by the same rule, and cells cut by the
+//!   region boundary below `0.5 size^2` are merged into a neighbour. Such
+//!   elements are near-squares whose tangent runs along the grid, which is
+//!   what the solver's square reconstruction of an element assumes.
+//! - **Other curved regions** (spheres, dished heads, free-form meshes):
+//!   triangles are bisected into pieces of edge at most `size / 2`, the
+//!   pieces grouped into `round(A / size^2)` compact clusters (Lloyd's
+//!   algorithm on the surface), oversized clusters split and undersized ones
+//!   merged.
+//! - **Element of a set of fragments**: area the sum of the fragment areas,
+//!   centroid the area-weighted centroid, normal the area-weighted mean
+//!   normal normalised, tangent the chart's first axis (or the principal
+//!   in-plane direction of a cluster) made orthogonal to the normal.
+//!
+//! Invariants: the total area and the first moment `sum s r` are those of
+//! the mesh to round-off; `sum s n` is that of the mesh to round-off on
+//! planar regions, and to `(1 - |mean n|) s` per element where an element
+//! spans facets of different normals (second order in the angle between
+//! them: below `1e-3` of the area for elements `size` wide on a radius of
+//! `8 size`).
 
 // Index loops over small fixed arrays and parallel arrays read best as such.
 #![allow(clippy::needless_range_loop)]
 
+mod chart;
+mod cluster;
+mod patch;
+mod regions;
+
 use crate::error::{GeomError, Result};
 use crate::mesh::Mesh;
-use crate::sdf::{add, cross, dot, norm, scale, sub};
+use crate::sdf::norm;
+use chart::ChartKind;
+use patch::Patch;
 use rayon::prelude::*;
+
+/// Smallest element area of the rule, in `size^2`.
+pub const AREA_MIN: f64 = 0.5;
+/// Largest element area of the rule, in `size^2`.
+pub const AREA_MAX: f64 = 1.5;
+/// Largest distance from an element's centroid to its boundary, in `size`
+/// (`1.5 / sqrt 2`: the circumradius of a square of side `1.5 size`).
+pub const MAX_RADIUS: f64 = 1.5 * std::f64::consts::FRAC_1_SQRT_2;
+/// Normals turning by more than this across an edge make a crease, which
+/// elements do not span (degrees).
+pub const CREASE_ANGLE_DEG: f64 = 30.0;
+/// Smallest `|sum a n| / sum a` of an element (the cosine of the spread of
+/// its normals, roughly).
+const MIN_FLATNESS: f64 = 0.9;
 
 /// Boundary elements, structure of arrays. Normals point out of the fluid.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -38,52 +93,51 @@ pub struct ElementStats {
     /// Mesh triangles skipped as degenerate (repeated vertex, non-finite
     /// corner, or area below `4 eps` times the squared longest edge).
     pub skipped_degenerate: usize,
-    /// Longest edge of any element (m); `<= max_size`.
-    pub max_edge: f64,
-    /// Largest subdivision level `k` used (a triangle gives `4^k` elements).
-    pub max_level: u32,
+    /// Smooth regions (see the module documentation) by how they were
+    /// meshed: a grid on a plane, a grid on a cylinder, or clusters.
+    pub planar_regions: usize,
+    pub cylindrical_regions: usize,
+    pub clustered_regions: usize,
+    /// Smallest and largest element area (m^2).
+    pub area_min: f64,
+    pub area_max: f64,
+    /// Elements below `AREA_MIN size^2` (regions smaller than that, or
+    /// boundary cells that could not be merged within the limits).
+    pub small_elements: usize,
+    /// Elements above `AREA_MAX size^2`.
+    pub large_elements: usize,
+    /// Largest distance from an element's centroid to its boundary (m).
+    pub max_radius: f64,
 }
 
-/// Most elements one call may create (guards against a tiny `max_size`).
-const MAX_ELEMENTS: u64 = 1 << 31;
-
-/// Per-triangle data of the subdivision.
-struct Plan {
-    t: usize,
-    /// Subdivisions per edge, `2^k`.
-    n: u32,
-    normal: [f64; 3],
-    tangent: [f64; 3],
-    area: f64,
-}
+/// Most elements (or bisection pieces) one call may create (guards against
+/// a tiny `size`).
+const MAX_ELEMENTS: f64 = 2147483648.0;
 
 impl BoundaryElements {
-    /// Elements of `mesh` with edges no longer than `max_size` (m). See
+    /// Elements of `mesh` sized to `size` (m). See
     /// [`BoundaryElements::from_mesh_with_stats`].
-    pub fn from_mesh(mesh: &Mesh, max_size: f64) -> Result<BoundaryElements> {
-        Self::from_mesh_with_stats(mesh, max_size).map(|(e, _)| e)
+    pub fn from_mesh(mesh: &Mesh, size: f64) -> Result<BoundaryElements> {
+        Self::from_mesh_with_stats(mesh, size).map(|(e, _)| e)
     }
 
-    /// Elements of `mesh` with edges no longer than `max_size` (m), and
-    /// statistics. Each triangle `(a, b, c)` gives `n^2` elements, `n = 2^k`
-    /// the smallest power of two with `longest edge / n <= max_size`; every
-    /// element carries the triangle's unit right-hand normal (outward for an
-    /// outward-oriented mesh), the unit tangent along `b - a`, the area
-    /// `A / n^2` and the triangle's group. Degenerate triangles are skipped
-    /// and counted.
+    /// Elements of `mesh` of about `size^2` area each (m), by the rule of
+    /// the module documentation, and statistics. Elements carry the group
+    /// of their region; normals follow the mesh's winding (outward for an
+    /// outward-oriented mesh). Degenerate triangles are skipped and counted.
     ///
-    /// Errors: [`GeomError::InvalidParameter`] when `max_size` is not a
+    /// Errors: [`GeomError::InvalidParameter`] when `size` is not a
     /// positive finite number or would create more than 2^31 elements;
     /// [`GeomError::InvalidMesh`] when a triangle refers to a missing vertex
     /// or no element is left.
     pub fn from_mesh_with_stats(
         mesh: &Mesh,
-        max_size: f64,
+        size: f64,
     ) -> Result<(BoundaryElements, ElementStats)> {
-        if !(max_size > 0.0 && max_size.is_finite()) {
+        if !(size > 0.0 && size.is_finite()) {
             return Err(GeomError::param(
                 "max_size",
-                format!("element size must be a positive number of metres, got {max_size}"),
+                format!("element size must be a positive number of metres, got {size}"),
             ));
         }
         let nv = mesh.vertices.len();
@@ -97,99 +151,51 @@ impl BoundaryElements {
                 "triangle {t} refers to vertex {v}, but there are {nv} vertices"
             )));
         }
-        let has_groups = mesh.group.len() == mesh.triangles.len();
-        let plans: Vec<Option<Plan>> = (0..mesh.triangles.len())
-            .into_par_iter()
-            .map(|t| plan(mesh, t, max_size))
-            .collect();
-        let skipped = plans.iter().filter(|p| p.is_none()).count();
-        let plans: Vec<Plan> = plans.into_iter().flatten().collect();
-        let total: u64 = plans.iter().map(|p| (p.n as u64) * (p.n as u64)).sum();
-        if total > MAX_ELEMENTS {
-            return Err(GeomError::param(
-                "max_size",
-                format!("element size {max_size} m would create {total} elements (at most {MAX_ELEMENTS})"),
-            ));
-        }
-        if total == 0 {
+        let (tris, skipped) = regions::triangles(mesh);
+        if tris.is_empty() {
             return Err(GeomError::InvalidMesh(format!(
                 "no boundary element: the mesh has {} triangles, {skipped} of them degenerate",
                 mesh.triangles.len()
             )));
         }
-        let per = |p: &Plan| (p.n as usize) * (p.n as usize);
-        let centroid: Vec<[f64; 3]> = plans
-            .par_iter()
-            .flat_map_iter(|p| {
-                let [a, b, c] = mesh.corners(p.t);
-                let ab = sub(b, a);
-                let ac = sub(c, a);
-                let n = p.n;
-                let inv = 1.0 / (3.0 * n as f64);
-                (0..n).flat_map(move |i| {
-                    (0..n - i).flat_map(move |j| {
-                        // Upward (i, j), (i+1, j), (i, j+1); downward
-                        // (i+1, j), (i+1, j+1), (i, j+1) when it exists.
-                        let up = {
-                            let (u, v) = ((3 * i + 1) as f64 * inv, (3 * j + 1) as f64 * inv);
-                            add(a, add(scale(ab, u), scale(ac, v)))
-                        };
-                        let down = (i + j + 1 < n).then(|| {
-                            let (u, v) = ((3 * i + 2) as f64 * inv, (3 * j + 2) as f64 * inv);
-                            add(a, add(scale(ab, u), scale(ac, v)))
-                        });
-                        std::iter::once(up).chain(down)
-                    })
-                })
-            })
-            .collect();
-        let area: Vec<f64> = plans
-            .par_iter()
-            .flat_map_iter(|p| std::iter::repeat_n(p.area / per(p) as f64, per(p)))
-            .collect();
-        let normal: Vec<[f64; 3]> = plans
-            .par_iter()
-            .flat_map_iter(|p| std::iter::repeat_n(p.normal, per(p)))
-            .collect();
-        let tangent: Vec<[f64; 3]> = plans
-            .par_iter()
-            .flat_map_iter(|p| std::iter::repeat_n(p.tangent, per(p)))
-            .collect();
-        let group: Vec<u32> = plans
-            .par_iter()
-            .flat_map_iter(|p| {
-                let g = if has_groups { mesh.group[p.t] } else { 0 };
-                std::iter::repeat_n(g, per(p))
-            })
-            .collect();
-        let mut max_edge = 0.0f64;
-        let mut max_level = 0;
-        for p in &plans {
-            let [a, b, c] = mesh.corners(p.t);
-            let l = norm(sub(b, a)).max(norm(sub(c, b))).max(norm(sub(a, c)));
-            max_edge = max_edge.max(l / p.n as f64);
-            max_level = max_level.max(p.n.trailing_zeros());
-        }
-        let group_names = if mesh.group_names.is_empty() {
-            vec!["wall".to_string()]
-        } else {
-            mesh.group_names.clone()
+        let area: f64 = tris.iter().map(|t| t.area).sum();
+        let too_many = |what: &str, n: f64| {
+            GeomError::param(
+                "max_size",
+                format!("element size {size} m would create {n:.3e} {what} (at most 2^31)"),
+            )
         };
-        Ok((
-            BoundaryElements {
-                centroid,
-                area,
-                normal,
-                tangent,
-                group,
-                group_names,
-            },
-            ElementStats {
-                skipped_degenerate: skipped,
-                max_edge,
-                max_level,
-            },
-        ))
+        if area / (size * size) > MAX_ELEMENTS {
+            return Err(too_many("elements", area / (size * size)));
+        }
+        let cos_crease = CREASE_ANGLE_DEG.to_radians().cos();
+        let regions = regions::segment(mesh, &tris, cos_crease);
+        let grids: Vec<Option<chart::Grid>> = regions
+            .list
+            .par_iter()
+            .map(|r| chart::detect(&tris, r, &regions.open, size))
+            .collect();
+        let pieces: f64 = regions
+            .list
+            .iter()
+            .zip(&grids)
+            .filter(|(_, g)| g.is_none())
+            .flat_map(|(r, _)| r.iter())
+            .map(|&t| cluster::piece_estimate(&tris[t as usize], cluster::PIECE * size))
+            .sum();
+        if pieces > MAX_ELEMENTS {
+            return Err(too_many("pieces", pieces));
+        }
+        let patches: Vec<Vec<Patch>> = regions
+            .list
+            .par_iter()
+            .zip(&grids)
+            .map(|(r, g)| match g {
+                Some(g) => chart::patches(&tris, r, g, size),
+                None => cluster::patches(&tris, r, size),
+            })
+            .collect();
+        assemble(mesh, &tris, &regions.list, &grids, &patches, size, skipped)
     }
 
     /// Number of elements.
@@ -227,6 +233,63 @@ impl BoundaryElements {
     }
 }
 
+/// Elements from the patches of every region, and the statistics.
+fn assemble(
+    mesh: &Mesh,
+    tris: &[regions::Tri],
+    regions: &[Vec<u32>],
+    grids: &[Option<chart::Grid>],
+    patches: &[Vec<Patch>],
+    size: f64,
+    skipped: usize,
+) -> Result<(BoundaryElements, ElementStats)> {
+    let mut stats = ElementStats {
+        skipped_degenerate: skipped,
+        area_min: f64::INFINITY,
+        ..ElementStats::default()
+    };
+    for g in grids {
+        match g.map(|g| g.kind()) {
+            Some(ChartKind::Plane) => stats.planar_regions += 1,
+            Some(ChartKind::Cylinder) => stats.cylindrical_regions += 1,
+            None => stats.clustered_regions += 1,
+        }
+    }
+    let mut e = BoundaryElements {
+        group_names: if mesh.group_names.is_empty() {
+            vec!["wall".to_string()]
+        } else {
+            mesh.group_names.clone()
+        },
+        ..BoundaryElements::default()
+    };
+    for (r, ps) in regions.iter().zip(patches) {
+        let group = tris[r[0] as usize].group;
+        for p in ps {
+            // Zero-area cells (a triangle edge on a grid line) carry
+            // nothing.
+            if !(p.area > 0.0 && norm(p.nsum) > 0.0) {
+                continue;
+            }
+            let (n, t) = p.frame();
+            e.centroid.push(p.centroid());
+            e.area.push(p.area);
+            e.normal.push(n);
+            e.tangent.push(t);
+            e.group.push(group);
+            stats.area_min = stats.area_min.min(p.area);
+            stats.area_max = stats.area_max.max(p.area);
+            stats.max_radius = stats.max_radius.max(p.radius());
+            stats.small_elements += usize::from(p.area < AREA_MIN * size * size);
+            stats.large_elements += usize::from(p.area > AREA_MAX * size * size);
+        }
+    }
+    if e.is_empty() {
+        return Err(GeomError::InvalidMesh("no boundary element".into()));
+    }
+    Ok((e, stats))
+}
+
 /// Neumaier's compensated sum.
 #[derive(Clone, Copy, Default)]
 struct Neumaier {
@@ -247,36 +310,4 @@ impl Neumaier {
     fn value(self) -> f64 {
         self.sum + self.c
     }
-}
-
-/// Subdivision plan of triangle `t`, or `None` when it is degenerate.
-fn plan(mesh: &Mesh, t: usize, max_size: f64) -> Option<Plan> {
-    let tri = mesh.triangles[t];
-    if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
-        return None;
-    }
-    let [a, b, c] = mesh.corners(t);
-    let ab = sub(b, a);
-    let nrm = cross(ab, sub(c, a));
-    let twice_area = norm(nrm);
-    let longest = norm(ab).max(norm(sub(c, b))).max(norm(sub(a, c)));
-    if !(twice_area.is_finite() && longest.is_finite())
-        || twice_area <= 8.0 * f64::EPSILON * longest * longest
-    {
-        return None;
-    }
-    let normal = scale(nrm, 1.0 / twice_area);
-    let tan = sub(ab, scale(normal, dot(ab, normal)));
-    let tangent = scale(tan, 1.0 / norm(tan));
-    let mut n: u32 = 1;
-    while longest / n as f64 > max_size && n < (1 << 16) {
-        n *= 2;
-    }
-    Some(Plan {
-        t,
-        n,
-        normal,
-        tangent,
-        area: 0.5 * twice_area,
-    })
 }
