@@ -130,39 +130,54 @@ fn a_coarse_triangle_is_refined_with_area_first_moment_and_normal_kept() {
 }
 
 #[test]
-fn sphere_clusters_are_outward_and_close() {
-    // A fine icosphere (20480 triangles, edges ~0.05 m) coarsened to 0.2 m:
-    // the count follows the size, not the triangles.
+fn curved_surfaces_are_coarsened_outward_and_close() {
+    // A fine icosphere (20480 triangles, edges ~0.05 m) and the ellipsoid
+    // it stretches to, coarsened to 0.2 m: the count follows the size, not
+    // the triangles. The sphere gets a chart (bands of latitude), the
+    // ellipsoid clusters.
     let c0 = [0.3, -1.0, 2.0];
-    let m = icosphere(5, 1.5, c0);
-    let h = 0.2;
-    let (e, stats) = BoundaryElements::from_mesh_with_stats(&m, h).unwrap();
-    check_invariants(&e, &stats, h);
-    assert_eq!(stats.clustered_regions, 1);
-    let want = m.area() / (h * h);
-    assert!(
-        (e.len() as f64 / want - 1.0).abs() < 0.05,
-        "{} vs {want}",
-        e.len()
-    );
-    assert!((e.total_area() / m.area() - 1.0).abs() < 1e-12);
-    let mom = first_moment(&e);
-    let mm = mesh_first_moment(&m);
-    for k in 0..3 {
-        assert!((mom[k] - mm[k]).abs() < 1e-12 * m.area() * 3.0);
+    let semi = [1.5, 1.2, 0.9];
+    let sphere = icosphere(5, 1.5, c0);
+    let mut ellipsoid = sphere.clone();
+    for v in &mut ellipsoid.vertices {
+        for k in 0..3 {
+            v[k] = c0[k] + (v[k] - c0[k]) * semi[k] / 1.5;
+        }
     }
-    // Closed surface: sum n s = 0 up to the normalisation of the merged
-    // normals, (1 - |mean n|) per element, second order in h / R.
-    let s = e.area_vector_sum();
-    assert!(s.iter().all(|x| x.abs() < 1e-4 * m.area()), "{s:?}");
-    for i in 0..e.len() {
-        let c = e.centroid[i];
-        let d = [c[0] - c0[0], c[1] - c0[1], c[2] - c0[2]];
-        assert!(dot(d, e.normal[i]) > 0.995 * dot(d, d).sqrt());
-        // Centroids lie just inside the sphere (a cap of radius 1.06 h has
-        // a sagitta below 1.5 %).
-        let r = dot(d, d).sqrt();
-        assert!(r < 1.5 && r > 1.5 * (1.0 - 0.015), "{r}");
+    let h = 0.2;
+    for (m, semi, spherical) in [(&sphere, [1.5; 3], true), (&ellipsoid, semi, false)] {
+        let (e, stats) = BoundaryElements::from_mesh_with_stats(m, h).unwrap();
+        check_invariants(&e, &stats, h);
+        assert_eq!(
+            (stats.spherical_regions, stats.clustered_regions),
+            if spherical { (1, 0) } else { (0, 1) }
+        );
+        let want = m.area() / (h * h);
+        assert!(
+            (e.len() as f64 / want - 1.0).abs() < 0.05,
+            "{} vs {want}",
+            e.len()
+        );
+        assert!((e.total_area() / m.area() - 1.0).abs() < 1e-12);
+        let mom = first_moment(&e);
+        let mm = mesh_first_moment(m);
+        for k in 0..3 {
+            assert!((mom[k] - mm[k]).abs() < 1e-12 * m.area() * 3.0);
+        }
+        // Closed surface: sum n s = 0 up to the normalisation of the merged
+        // normals, (1 - |mean n|) per element, second order in h / R.
+        let s = e.area_vector_sum();
+        assert!(s.iter().all(|x| x.abs() < 1e-4 * m.area()), "{s:?}");
+        for i in 0..e.len() {
+            // f = sum (x_k / a_k)^2: 1 on the surface, its gradient outward.
+            let d = [0, 1, 2].map(|k| (e.centroid[i][k] - c0[k]) / semi[k]);
+            let grad = [0, 1, 2].map(|k| d[k] / semi[k]);
+            assert!(dot(grad, e.normal[i]) > 0.99 * dot(grad, grad).sqrt());
+            // Centroids lie just inside (a cap of radius 1.06 h has a
+            // sagitta below 3 % of the smallest radius of curvature).
+            let f = dot(d, d);
+            assert!(f < 1.0 && f > 0.97, "{f}");
+        }
     }
 }
 
@@ -255,12 +270,16 @@ fn bad_inputs_are_errors() {
 
 #[test]
 fn elements_do_not_depend_on_connectivity() {
-    // A welded mesh and its triangle soup give the same elements, on a
-    // chart (cube) and clustered (sphere).
+    // A welded mesh and its triangle soup give the same elements, on
+    // charts (cube, sphere) and clustered (an ellipsoid).
     let a = BoundaryElements::from_mesh(&cube(), 0.4).unwrap();
     let b = BoundaryElements::from_mesh(&soup(&cube()), 0.4).unwrap();
     assert_eq!(a, b);
-    let s = icosphere(3, 1.0, [0.0; 3]);
+    let mut s = icosphere(3, 1.0, [0.0; 3]);
+    let a = BoundaryElements::from_mesh(&s, 0.2).unwrap();
+    let b = BoundaryElements::from_mesh(&soup(&s), 0.2).unwrap();
+    assert_eq!(a, b);
+    s.vertices.iter_mut().for_each(|v| v[2] *= 0.7);
     let a = BoundaryElements::from_mesh(&s, 0.2).unwrap();
     let b = BoundaryElements::from_mesh(&soup(&s), 0.2).unwrap();
     assert_eq!(a, b);

@@ -87,7 +87,8 @@ fn the_seed_tank_gets_about_one_element_per_dr_squared() {
         let got = check_rule(&format!("analytic, {n} across"), &m, dr(n), 0.01, 1e-8);
         assert_eq!(got, want);
     }
-    // Dished heads are clustered.
+    // Hemispherical heads get a spherical chart, torispherical ones are
+    // clustered.
     for heads in [Heads::Hemispherical, Heads::torispherical_default(0.175)] {
         let m = seed_tank(heads).tessellate(dr(8.0)).unwrap();
         check_rule(&format!("{heads:?}, 8 across"), &m, dr(8.0), 0.02, 1e-5);

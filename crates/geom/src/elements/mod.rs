@@ -16,15 +16,19 @@
 //!   group joined across shared edges whose normals turn by less than
 //!   `CREASE_ANGLE_DEG` (30 degrees). Elements never span two regions, so
 //!   groups are never merged and creases stay sharp.
-//! - **Planar and cylindrical regions** (box faces, flat heads, baffles,
-//!   cylindrical shells) get a grid of `size x size` cells in their chart
-//!   (axial and angular coordinates on a cylinder); triangles are clipped
-//!   exactly against the cells, so a mesh coarser than `size` is refined
-//!   and a finer one coarsened by the same rule, and cells cut by the
-//!   region boundary below `0.5 size^2` are merged into a neighbour. Such
-//!   elements are near-squares whose tangent runs along the grid, which is
-//!   what the solver's square reconstruction of an element assumes.
-//! - **Other curved regions** (spheres, dished heads, free-form meshes):
+//! - **Planar, cylindrical and spherical regions** (box faces, flat heads,
+//!   baffles, cylindrical shells, hemispherical heads, spheres) get a grid
+//!   in their chart: `size x size` cells on a plane; axial by angular
+//!   cells on a cylinder; bands of latitude between planes normal to the
+//!   axis on a sphere, each cut into as many sectors as its circumference
+//!   holds. Triangles are clipped exactly against the cells, so a mesh
+//!   coarser than `size` is refined and a finer one coarsened by the same
+//!   rule, and cells cut by the region boundary below `0.5 size^2` are
+//!   merged into a neighbour. Such elements are near-squares whose tangent
+//!   runs along the grid, which is what the solver's square reconstruction
+//!   of an element assumes.
+//! - **Other curved regions** (ellipsoidal and torispherical heads,
+//!   free-form meshes):
 //!   triangles are bisected into pieces of edge at most `size / 2`, the
 //!   pieces grouped into `round(A / size^2)` compact clusters (Lloyd's
 //!   algorithm on the surface), oversized clusters split and undersized ones
@@ -46,6 +50,7 @@
 
 mod chart;
 mod cluster;
+mod detect;
 mod patch;
 mod regions;
 
@@ -94,9 +99,10 @@ pub struct ElementStats {
     /// corner, or area below `4 eps` times the squared longest edge).
     pub skipped_degenerate: usize,
     /// Smooth regions (see the module documentation) by how they were
-    /// meshed: a grid on a plane, a grid on a cylinder, or clusters.
+    /// meshed: a grid on a plane, a cylinder or a sphere, or clusters.
     pub planar_regions: usize,
     pub cylindrical_regions: usize,
+    pub spherical_regions: usize,
     pub clustered_regions: usize,
     /// Smallest and largest element area (m^2).
     pub area_min: f64,
@@ -173,7 +179,7 @@ impl BoundaryElements {
         let grids: Vec<Option<chart::Grid>> = regions
             .list
             .par_iter()
-            .map(|r| chart::detect(&tris, r, &regions.open, size))
+            .map(|r| detect::detect(&tris, r, &regions.open, size))
             .collect();
         let pieces: f64 = regions
             .list
@@ -249,9 +255,10 @@ fn assemble(
         ..ElementStats::default()
     };
     for g in grids {
-        match g.map(|g| g.kind()) {
+        match g.as_ref().map(|g| g.kind()) {
             Some(ChartKind::Plane) => stats.planar_regions += 1,
             Some(ChartKind::Cylinder) => stats.cylindrical_regions += 1,
+            Some(ChartKind::Sphere) => stats.spherical_regions += 1,
             None => stats.clustered_regions += 1,
         }
     }
