@@ -5,6 +5,7 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use serde::Serialize;
 use slosh_geom::check::MeshReport;
+use slosh_geom::elements::{ElementStats, AREA_MAX, AREA_MIN};
 use slosh_geom::prepare::{load_mesh, PrepareLog, PrepareOptions};
 use slosh_geom::{BoundaryElements, Mesh, Units};
 use std::path::{Path, PathBuf};
@@ -20,10 +21,12 @@ pub struct MeshArgs {
     /// Unit of the file's coordinates: m, cm, mm or in.
     #[arg(long, default_value = "m")]
     pub units: String,
-    /// Largest boundary-element edge (m).
+    /// Boundary-element size (m): elements of about its square in area.
+    /// Default: the mean edge of the mesh (0.01 m for an analytic shape).
     #[arg(long, conflicts_with = "dr")]
     pub element_size: Option<f64>,
-    /// Particle spacing (m); elements are refined to this size.
+    /// Particle spacing (m); elements are sized to it, as `slosh seed`
+    /// does with `resolution.element_size = 1`.
     #[arg(long)]
     pub dr: Option<f64>,
     /// `fix` re-orients triangles so normals point out of the fluid.
@@ -66,14 +69,25 @@ pub struct ExactFigures {
 #[derive(Debug, Serialize)]
 pub struct ElementSummary {
     pub count: usize,
+    /// The element size `s` (m); elements have about `s^2` area.
     pub target_size: f64,
     pub total_area: f64,
     pub area_min: f64,
     pub area_mean: f64,
     pub area_max: f64,
+    /// Element areas over `s^2`.
+    pub area_min_rel: f64,
+    pub area_mean_rel: f64,
+    pub area_max_rel: f64,
+    /// Share of elements with area in `[0.5, 1.5] s^2`.
+    pub in_range_share: f64,
+    /// Largest distance from an element's centroid to its boundary, over `s`.
+    pub max_radius_rel: f64,
     /// |sum n s| / sum s: 0 for a closed surface.
     pub closure_residual: f64,
     pub groups: Vec<String>,
+    /// What the element builder did (regions by kind, small elements...).
+    pub stats: ElementStats,
 }
 
 pub fn run(a: MeshArgs) -> Result<()> {
@@ -107,13 +121,13 @@ pub fn run(a: MeshArgs) -> Result<()> {
     let target = a
         .element_size
         .or(a.dr)
-        .unwrap_or(report.edge_max.max(f64::MIN_POSITIVE));
+        .unwrap_or(report.edge_mean.max(f64::MIN_POSITIVE));
     if !(target > 0.0 && target.is_finite()) {
         bail!("--element-size/--dr must be a positive length, got {target}");
     }
-    let elements = BoundaryElements::from_mesh(&mesh, target)
+    let (elements, stats) = BoundaryElements::from_mesh_with_stats(&mesh, target)
         .with_context(|| format!("boundary elements of {source}"))?;
-    let el = element_summary(&elements, target);
+    let el = element_summary(&elements, &stats, target);
 
     let mut outputs = Vec::new();
     if let Some(out) = &a.output {
@@ -152,24 +166,38 @@ fn output_paths(out: &Path) -> Vec<PathBuf> {
     }
 }
 
-fn element_summary(e: &BoundaryElements, target: f64) -> ElementSummary {
+fn element_summary(e: &BoundaryElements, stats: &ElementStats, target: f64) -> ElementSummary {
     let total = e.total_area();
     let (mut amin, mut amax) = (f64::INFINITY, 0.0f64);
     for &s in &e.area {
         amin = amin.min(s);
         amax = amax.max(s);
     }
+    let amin = if e.is_empty() { 0.0 } else { amin };
+    let mean = total / e.len().max(1) as f64;
+    let s2 = target * target;
+    let in_range = e
+        .area
+        .iter()
+        .filter(|&&a| (AREA_MIN * s2..=AREA_MAX * s2).contains(&a))
+        .count();
     let v = e.area_vector_sum();
     let res = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() / total.max(f64::MIN_POSITIVE);
     ElementSummary {
         count: e.len(),
         target_size: target,
         total_area: total,
-        area_min: if e.is_empty() { 0.0 } else { amin },
-        area_mean: total / e.len().max(1) as f64,
+        area_min: amin,
+        area_mean: mean,
         area_max: amax,
+        area_min_rel: amin / s2,
+        area_mean_rel: mean / s2,
+        area_max_rel: amax / s2,
+        in_range_share: in_range as f64 / e.len().max(1) as f64,
+        max_radius_rel: stats.max_radius / target,
         closure_residual: res,
         groups: e.group_names.clone(),
+        stats: *stats,
     }
 }
 
@@ -259,8 +287,25 @@ fn print_summary(s: &MeshSummary, mesh: &Mesh) {
     }
     let e = &s.elements;
     println!(
-        "  boundary elements {} (size <= {:.3e} m), area {:.6e} m^2, element area {:.2e}..{:.2e}, closure residual {:.1e}",
-        e.count, e.target_size, e.total_area, e.area_min, e.area_max, e.closure_residual
+        "  boundary elements {} (size s = {:.3e} m), area {:.6e} m^2, closure residual {:.1e}",
+        e.count, e.target_size, e.total_area, e.closure_residual
+    );
+    println!(
+        "  element area / s^2 min {:.3} mean {:.3} max {:.3}, {:.1} % in [0.5, 1.5], radius <= {:.3} s",
+        e.area_min_rel,
+        e.area_mean_rel,
+        e.area_max_rel,
+        100.0 * e.in_range_share,
+        e.max_radius_rel
+    );
+    let st = &e.stats;
+    println!(
+        "  regions: {} planar, {} cylindrical, {} spherical, {} clustered; {} elements below 0.5 s^2",
+        st.planar_regions,
+        st.cylindrical_regions,
+        st.spherical_regions,
+        st.clustered_regions,
+        st.small_elements
     );
     for w in &r.warnings {
         println!("  warning: {w}");

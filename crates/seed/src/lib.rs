@@ -26,8 +26,12 @@
 //!    state `p = rho0 |g| (level - z)`, `rho = rho0 + p / c0^2`, with
 //!    `c0 = fluid.sound_speed` or `10 max(u_max, sqrt(|g| H))`, `H` the
 //!    liquid depth; the fluid starts at rest (no velocity array);
-//! 7. boundary elements of the wall (analytic tessellation or the mesh)
-//!    and of the obstacles at `element_size * dr`.
+//! 7. boundary elements of the wall (the analytic tessellation at the
+//!    element size, or the mesh) and of the obstacles, of about
+//!    `(element_size dr)^2` area each whatever the size of the mesh
+//!    triangles ([`slosh_geom::elements`] states the rule). The
+//!    tessellation's own size only sets the faceting: at `element_size dr`
+//!    it is `s^2 / 8R`, 0.008 dr on the seed's shell.
 //!
 //! Gravity must point along `-z` of the tank frame at `t = 0` (the fill
 //! plane is `z = level`); other directions are refused. Obstacles
@@ -534,7 +538,8 @@ pub fn seed(scene: &Scene, scene_dir: &Path) -> Result<(Case, SeedReport)> {
         })
         .sum::<f64>();
     let est_particles = liquid_volume / dr.powi(3);
-    let est_elements = 2.5 * wall_area / (element_size * element_size);
+    // Elements of about element_size^2 each (the rule allows 0.5 to 1.5).
+    let est_elements = 1.2 * wall_area / (element_size * element_size);
     let mib = (est_particles * BYTES_PER_PARTICLE + est_elements * BYTES_PER_ELEMENT) / 1048576.0;
     if mib.is_nan() || mib > res.memory_budget_mib {
         return Err(SeedError::invalid(

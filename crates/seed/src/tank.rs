@@ -94,7 +94,7 @@ impl TankGeometry {
         self.sdf().signed_distance(p) <= 0.0
     }
 
-    /// The wall surface used for boundary elements at edge size `size`:
+    /// The wall surface used for boundary elements of size `size`:
     /// the analytic tessellation (walls closed and outward, baffles
     /// two-sided), or the repaired mesh.
     pub fn wall_mesh(&self, size: f64) -> Result<Mesh> {
@@ -106,7 +106,7 @@ impl TankGeometry {
         }
     }
 
-    /// Boundary elements of the wall with edges of at most `size` (m).
+    /// Boundary elements of the wall of about `size^2` area each (m).
     pub fn boundary_elements(&self, size: f64) -> Result<BoundaryElements> {
         let mesh = self.wall_mesh(size)?;
         BoundaryElements::from_mesh(&mesh, size).map_err(|e| geom("resolution.element_size", e))
