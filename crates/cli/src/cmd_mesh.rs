@@ -5,7 +5,7 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use serde::Serialize;
 use slosh_geom::check::MeshReport;
-use slosh_geom::elements::{ElementStats, AREA_MAX, AREA_MIN};
+use slosh_geom::elements::ElementStats;
 use slosh_geom::prepare::{load_mesh, PrepareLog, PrepareOptions};
 use slosh_geom::{BoundaryElements, Mesh, Units};
 use std::path::{Path, PathBuf};
@@ -176,11 +176,7 @@ fn element_summary(e: &BoundaryElements, stats: &ElementStats, target: f64) -> E
     let amin = if e.is_empty() { 0.0 } else { amin };
     let mean = total / e.len().max(1) as f64;
     let s2 = target * target;
-    let in_range = e
-        .area
-        .iter()
-        .filter(|&&a| (AREA_MIN * s2..=AREA_MAX * s2).contains(&a))
-        .count();
+    let in_range = e.len() - stats.small_elements - stats.large_elements;
     let v = e.area_vector_sum();
     let res = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() / total.max(f64::MIN_POSITIVE);
     ElementSummary {

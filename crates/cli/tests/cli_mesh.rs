@@ -209,3 +209,25 @@ fn bad_inputs_give_one_line_errors() {
     assert_refused(&["mesh", "--shape", "cylinder", "--radius=-1"], &["radius"]);
     assert_refused(&["mesh", "--shape", "cone"], &["--shape"]);
 }
+
+#[test]
+fn elements_follow_dr_not_the_triangles() {
+    // The seed tank from gmsh (6,944 triangles) and the analytic one, at 8
+    // and 15 particles across the half-full depth: about one element per
+    // dr^2 of wall (1.17 m^2) whatever the triangles.
+    let msh = shared("gmsh/grotle-tank-4.1-binary.msh");
+    for (n, want) in [(8.0, 2745), (15.0, 9185)] {
+        let dr = format!("{}", 0.175 / (n + 0.5));
+        for args in [
+            vec![msh.to_str().unwrap(), "--dr", &dr],
+            vec!["--shape", "cylinder", "--dr", &dr],
+        ] {
+            let v = mesh_json(&args);
+            let e = &v["elements"];
+            assert_eq!(e["count"], want, "{args:?}");
+            assert!((e["area_mean_rel"].as_f64().unwrap() - 1.0).abs() < 0.01);
+            assert!(e["in_range_share"].as_f64().unwrap() > 0.99);
+            assert!(e["max_radius_rel"].as_f64().unwrap() <= 1.0607);
+        }
+    }
+}

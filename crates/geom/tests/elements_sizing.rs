@@ -28,15 +28,11 @@ fn dr(n: f64) -> f64 {
     0.175 / (n + 0.5)
 }
 
-/// Share of elements with area in `[AREA_MIN, AREA_MAX] size^2`.
+/// Share of elements with area in `[AREA_MIN, AREA_MAX] size^2`, counted
+/// here rather than taken from the statistics.
 fn in_range(e: &BoundaryElements, size: f64) -> f64 {
-    let s2 = size * size;
-    let n = e
-        .area
-        .iter()
-        .filter(|&&a| (AREA_MIN * s2..=AREA_MAX * s2).contains(&a))
-        .count();
-    n as f64 / e.len() as f64
+    let (lo, hi) = (AREA_MIN * size * size, AREA_MAX * size * size);
+    e.area.iter().filter(|&&a| a >= lo && a <= hi).count() as f64 / e.len() as f64
 }
 
 /// The rule on a closed mesh: count within `count_tol` of area / size^2,

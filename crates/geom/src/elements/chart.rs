@@ -29,22 +29,22 @@ pub(super) enum Kind {
         ev: [f64; 3],
     },
     /// Bands along `(p - c).a`, cells by the angle of `p - c` in `(e1, e2)`.
-    Cylinder {
-        c: [f64; 3],
-        a: [f64; 3],
-        e1: [f64; 3],
-        e2: [f64; 3],
-        r: f64,
-    },
+    Cylinder(Axis),
     /// Bands by the polar angle of `p - c` from `a`, cells by the angle
     /// about `a` in `(e1, e2)`.
-    Sphere {
-        c: [f64; 3],
-        a: [f64; 3],
-        e1: [f64; 3],
-        e2: [f64; 3],
-        r: f64,
-    },
+    Sphere(Axis),
+}
+
+/// The axis of a cylinder or sphere: a point `c` on it (a sphere's
+/// centre), its direction `a`, a frame `(e1, e2)` normal to it, and the
+/// radius `r`.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Axis {
+    pub c: [f64; 3],
+    pub a: [f64; 3],
+    pub e1: [f64; 3],
+    pub e2: [f64; 3],
+    pub r: f64,
 }
 
 /// A grid on a chart: `nb` bands of width `db` from `b0`; band `k` holds
@@ -75,8 +75,8 @@ impl Grid {
     pub fn kind(&self) -> ChartKind {
         match self.kind {
             Kind::Plane { .. } => ChartKind::Plane,
-            Kind::Cylinder { .. } => ChartKind::Cylinder,
-            Kind::Sphere { .. } => ChartKind::Sphere,
+            Kind::Cylinder(_) => ChartKind::Cylinder,
+            Kind::Sphere(_) => ChartKind::Sphere,
         }
     }
 
@@ -88,8 +88,8 @@ impl Grid {
     pub fn band(&self, p: [f64; 3]) -> f64 {
         let b = match self.kind {
             Kind::Plane { o, eu, .. } => dot(sub(p, o), eu),
-            Kind::Cylinder { c, a, .. } => dot(sub(p, c), a),
-            Kind::Sphere { c, a, .. } => {
+            Kind::Cylinder(Axis { c, a, .. }) => dot(sub(p, c), a),
+            Kind::Sphere(Axis { c, a, .. }) => {
                 let d = sub(p, c);
                 (dot(d, a) / norm(d)).clamp(-1.0, 1.0).acos()
             }
@@ -103,8 +103,8 @@ impl Grid {
         let b = self.b0 + i as f64 * self.db;
         match self.kind {
             Kind::Plane { o, eu, .. } => (eu, dot(eu, o) + b),
-            Kind::Cylinder { c, a, .. } => (a, dot(a, c) + b),
-            Kind::Sphere { c, a, r, .. } => (scale(a, -1.0), -(dot(a, c) + r * b.cos())),
+            Kind::Cylinder(Axis { c, a, .. }) => (a, dot(a, c) + b),
+            Kind::Sphere(Axis { c, a, r, .. }) => (scale(a, -1.0), -(dot(a, c) + r * b.cos())),
         }
     }
 
@@ -112,7 +112,9 @@ impl Grid {
     fn u(&self, p: [f64; 3]) -> f64 {
         match self.kind {
             Kind::Plane { o, eu, .. } => dot(sub(p, o), eu),
-            Kind::Cylinder { c, a, .. } | Kind::Sphere { c, a, .. } => dot(sub(p, c), a),
+            Kind::Cylinder(Axis { c, a, .. }) | Kind::Sphere(Axis { c, a, .. }) => {
+                dot(sub(p, c), a)
+            }
         }
     }
 
@@ -120,7 +122,7 @@ impl Grid {
     pub fn w_raw(&self, p: [f64; 3]) -> f64 {
         match self.kind {
             Kind::Plane { o, ev, .. } => dot(sub(p, o), ev),
-            Kind::Cylinder { c, e1, e2, .. } | Kind::Sphere { c, e1, e2, .. } => {
+            Kind::Cylinder(Axis { c, e1, e2, .. }) | Kind::Sphere(Axis { c, e1, e2, .. }) => {
                 let d = sub(p, c);
                 dot(d, e2).atan2(dot(d, e1))
             }
@@ -149,7 +151,7 @@ impl Grid {
         let w = self.w0 + j as f64 * self.dw[k];
         match self.kind {
             Kind::Plane { o, ev, .. } => (ev, dot(ev, o) + w),
-            Kind::Cylinder { c, e1, e2, .. } | Kind::Sphere { c, e1, e2, .. } => {
+            Kind::Cylinder(Axis { c, e1, e2, .. }) | Kind::Sphere(Axis { c, e1, e2, .. }) => {
                 let m = add(scale(e1, -w.sin()), scale(e2, w.cos()));
                 (m, dot(m, c))
             }
@@ -170,8 +172,8 @@ impl Grid {
         };
         match self.kind {
             Kind::Plane { o, eu, ev } => add(o, add(scale(eu, u), scale(ev, w))),
-            Kind::Cylinder { c, a, e1, e2, r } => around(c, a, e1, e2, r),
-            Kind::Sphere { c, a, e1, e2, r } => {
+            Kind::Cylinder(Axis { c, a, e1, e2, r }) => around(c, a, e1, e2, r),
+            Kind::Sphere(Axis { c, a, e1, e2, r }) => {
                 around(c, a, e1, e2, (r * r - u * u).max(0.0).sqrt())
             }
         }
@@ -190,7 +192,7 @@ impl Grid {
     /// True for a point on the axis of a sphere.
     fn on_axis(&self, p: [f64; 3]) -> bool {
         match self.kind {
-            Kind::Sphere { c, a, r, .. } => {
+            Kind::Sphere(Axis { c, a, r, .. }) => {
                 let d = sub(p, c);
                 norm(sub(d, scale(a, dot(d, a)))) <= 1e-9 * r
             }
@@ -203,7 +205,7 @@ impl Grid {
     fn axis(&self) -> [f64; 3] {
         match self.kind {
             Kind::Plane { eu, .. } => eu,
-            Kind::Cylinder { a, .. } | Kind::Sphere { a, .. } => a,
+            Kind::Cylinder(Axis { a, .. }) | Kind::Sphere(Axis { a, .. }) => a,
         }
     }
 
@@ -304,7 +306,7 @@ fn fragments(grid: &Grid, t: &Tri) -> Vec<Fragment> {
     let (ilo, ihi) = floor_range(t.v.iter().map(|&p| grid.band(p)));
     // On a sphere a triangle's chord dips below its corners' band: one band
     // more on each side (empty clips cost little).
-    let pad = i64::from(matches!(grid.kind, Kind::Sphere { .. }));
+    let pad = i64::from(matches!(grid.kind, Kind::Sphere(_)));
     let (ilo, ihi) = ((ilo - pad).clamp(0, last), (ihi + pad).clamp(0, last));
     let ws = grid.w_of(&t.v);
     let (wlo, whi) = ws

@@ -6,11 +6,11 @@
 //! `FIT_TOL` of its radius and every normal is radial, so meshes of other
 //! shapes fall through to clustering.
 
-use super::chart::{Grid, Kind};
-use super::patch::orthogonal_unit;
+use super::chart::{Axis, Grid, Kind};
+use super::patch::{any_orthogonal, orthogonal_unit};
 use super::regions::Tri;
 use crate::sdf::{add, cross, dot, norm, scale, sub};
-use nalgebra::{Matrix3, Matrix4, SymmetricEigen, Vector3, Vector4};
+use nalgebra::{DMatrix, DVector, Matrix3, SymmetricEigen, Vector3};
 use std::f64::consts::TAU;
 
 /// A region is planar when every normal is within this of `1` in cosine
@@ -102,12 +102,7 @@ fn plane(tris: &[Tri], region: &[u32], open: &[u8], n: [f64; 3], size: f64) -> G
 
 /// A frame `(e1, e2)` normal to the unit axis `a`, fixed by `a` alone.
 fn frame(a: [f64; 3]) -> ([f64; 3], [f64; 3]) {
-    let least = (0..3)
-        .min_by(|&i, &j| a[i].abs().total_cmp(&a[j].abs()))
-        .unwrap_or(0);
-    let mut ax = [0.0; 3];
-    ax[least] = 1.0;
-    let e1 = orthogonal_unit(ax, a);
+    let e1 = any_orthogonal(a);
     (e1, cross(a, e1))
 }
 
@@ -139,7 +134,7 @@ fn cylinder(tris: &[Tri], region: &[u32], area: f64, size: f64) -> Option<Grid> 
     let a = canonical([col[0], col[1], col[2]]);
     let (e1, e2) = frame(a);
     let (c, r) = fit_circle(tris, region, e1, e2)?;
-    let kind = Kind::Cylinder { c, a, e1, e2, r };
+    let kind = Kind::Cylinder(Axis { c, a, e1, e2, r });
     let on = |p: [f64; 3]| {
         let d = sub(p, c);
         (norm(sub(d, scale(a, dot(d, a)))) - r).abs() <= FIT_TOL * r
@@ -190,7 +185,7 @@ fn sphere(tris: &[Tri], region: &[u32], open: &[u8], size: f64) -> Option<Grid> 
     }
     let a = sphere_axis(tris, region, open, c)?;
     let (e1, e2) = frame(a);
-    let kind = Kind::Sphere { c, a, e1, e2, r };
+    let kind = Kind::Sphere(Axis { c, a, e1, e2, r });
     let polar = |p: [f64; 3]| {
         let d = sub(p, c);
         (dot(d, a) / norm(d)).clamp(-1.0, 1.0).acos()
@@ -306,7 +301,7 @@ fn angles(tris: &[Tri], region: &[u32], kind: Kind) -> (bool, f64, f64) {
         wrap: true,
     };
     let (c, a, r) = match kind {
-        Kind::Cylinder { c, a, r, .. } | Kind::Sphere { c, a, r, .. } => (c, a, r),
+        Kind::Cylinder(x) | Kind::Sphere(x) => (x.c, x.a, x.r),
         Kind::Plane { .. } => return (false, 0.0, 0.0),
     };
     let off_axis = |p: &[f64; 3]| {
@@ -340,50 +335,41 @@ fn angles(tris: &[Tri], region: &[u32], kind: Kind) -> (bool, f64, f64) {
     }
 }
 
-/// Centre (on the axis) and radius of the circle through the vertices of
-/// the region seen along the axis normal to `(e1, e2)` (algebraic least
-/// squares, Kasa).
-fn fit_circle(tris: &[Tri], region: &[u32], e1: [f64; 3], e2: [f64; 3]) -> Option<([f64; 3], f64)> {
-    let o = tris[region[0] as usize].v[0];
-    let mut m = Matrix3::<f64>::zeros();
-    let mut rhs = Vector3::<f64>::zeros();
-    for &t in region {
-        for &p in &tris[t as usize].v {
-            let d = sub(p, o);
-            let (x, y) = (dot(d, e1), dot(d, e2));
-            let row = Vector3::new(x, y, 1.0);
-            m += row * row.transpose();
-            rhs -= row * (x * x + y * y);
-        }
+/// Centre and radius of the circle (`K = 2`) or sphere (`K = 3`) through
+/// `points` by algebraic least squares (Kasa): `|x|^2 + D . x + F = 0`.
+fn fit_round<const K: usize>(points: impl Iterator<Item = [f64; K]>) -> Option<([f64; K], f64)> {
+    let mut m = DMatrix::<f64>::zeros(K + 1, K + 1);
+    let mut rhs = DVector::<f64>::zeros(K + 1);
+    for p in points {
+        let row = DVector::from_iterator(K + 1, p.iter().copied().chain([1.0]));
+        m += &row * row.transpose();
+        rhs -= &row * p.iter().map(|x| x * x).sum::<f64>();
     }
     let s = m.lu().solve(&rhs)?;
-    let (cx, cy) = (-0.5 * s[0], -0.5 * s[1]);
-    let r2 = cx * cx + cy * cy - s[2];
-    if !(r2 > 0.0 && r2.is_finite()) {
-        return None;
-    }
-    Some((add(o, add(scale(e1, cx), scale(e2, cy))), r2.sqrt()))
+    let c: [f64; K] = std::array::from_fn(|k| -0.5 * s[k]);
+    let r2 = c.iter().map(|x| x * x).sum::<f64>() - s[K];
+    (r2 > 0.0 && r2.is_finite()).then(|| (c, r2.sqrt()))
 }
 
-/// Centre and radius of the sphere through the vertices of the region
-/// (algebraic least squares).
+/// Centre (on the axis) and radius of the circle through the vertices of
+/// the region seen along the axis normal to `(e1, e2)`.
+fn fit_circle(tris: &[Tri], region: &[u32], e1: [f64; 3], e2: [f64; 3]) -> Option<([f64; 3], f64)> {
+    let o = tris[region[0] as usize].v[0];
+    let pts = region.iter().flat_map(|&t| tris[t as usize].v).map(|p| {
+        let d = sub(p, o);
+        [dot(d, e1), dot(d, e2)]
+    });
+    let ([cx, cy], r) = fit_round(pts)?;
+    Some((add(o, add(scale(e1, cx), scale(e2, cy))), r))
+}
+
+/// Centre and radius of the sphere through the vertices of the region.
 fn fit_sphere(tris: &[Tri], region: &[u32]) -> Option<([f64; 3], f64)> {
     let o = tris[region[0] as usize].v[0];
-    let mut m = Matrix4::<f64>::zeros();
-    let mut rhs = Vector4::<f64>::zeros();
-    for &t in region {
-        for &p in &tris[t as usize].v {
-            let d = sub(p, o);
-            let row = Vector4::new(d[0], d[1], d[2], 1.0);
-            m += row * row.transpose();
-            rhs -= row * dot(d, d);
-        }
-    }
-    let s = m.lu().solve(&rhs)?;
-    let c = [-0.5 * s[0], -0.5 * s[1], -0.5 * s[2]];
-    let r2 = dot(c, c) - s[3];
-    if !(r2 > 0.0 && r2.is_finite()) {
-        return None;
-    }
-    Some((add(o, c), r2.sqrt()))
+    let pts = region
+        .iter()
+        .flat_map(|&t| tris[t as usize].v)
+        .map(|p| sub(p, o));
+    let (c, r) = fit_round(pts)?;
+    Some((add(o, c), r))
 }

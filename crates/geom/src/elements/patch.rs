@@ -127,7 +127,12 @@ pub(super) fn orthogonal_unit(t: [f64; 3], n: [f64; 3]) -> [f64; 3] {
     if l > 1e-6 * norm(t) && l.is_finite() {
         return scale(p, 1.0 / l);
     }
-    // The world axis least aligned with n.
+    any_orthogonal(n)
+}
+
+/// A unit vector orthogonal to the unit vector `n`, fixed by `n` alone:
+/// `n x e` for the world axis `e` least aligned with `n`.
+pub(super) fn any_orthogonal(n: [f64; 3]) -> [f64; 3] {
     let k = (0..3)
         .min_by(|&a, &b| n[a].abs().total_cmp(&n[b].abs()))
         .unwrap_or(0);
