@@ -11,7 +11,9 @@
 //!   smooth region is smaller than `0.5 size^2` or a boundary cell cannot
 //!   be merged within the limits; every element lies within
 //!   `MAX_RADIUS size = 1.06 size` of its centroid (the circumradius of a
-//!   square of side `1.5 size`), so the one-point rule stays accurate.
+//!   square of side `1.5 size`), so the one-point rule stays accurate. (A
+//!   boundary cell left unmerged lies within its cell, at most `1.2 size`
+//!   a side; the seed's meshes have none beyond the limit.)
 //! - **Regions.** The mesh is split into smooth regions: triangles of one
 //!   group joined across shared edges whose normals turn by less than
 //!   `CREASE_ANGLE_DEG` (30 degrees). Elements never span two regions, so
@@ -112,7 +114,9 @@ pub struct ElementStats {
     pub small_elements: usize,
     /// Elements above `AREA_MAX size^2`.
     pub large_elements: usize,
-    /// Largest distance from an element's centroid to its boundary (m).
+    /// Largest distance from an element's centroid to its boundary (m);
+    /// for grid cells, to the corners of the box in the chart around their
+    /// fragments (an upper bound).
     pub max_radius: f64,
 }
 
