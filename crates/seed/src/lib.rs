@@ -36,9 +36,12 @@
 //! 10. `state`: masses `m_i = rho0 V_i` and the hydrostatic state
 //!     `p = rho0 |g| (level - z)`, `rho = rho0 + p / c0^2`; the fluid
 //!     starts at rest (no velocity array);
-//! 11. `elements`: boundary elements of the wall (analytic tessellation or
-//!     the mesh) and of the obstacles (normals into the box) at
-//!     `element_size * dr`;
+//! 11. `elements`: boundary elements of the wall (the analytic tessellation
+//!     at the element size, or the mesh) and of the obstacles (normals into
+//!     the box), of about `(element_size dr)^2` area each whatever the size
+//!     of the mesh triangles ([`slosh_geom::elements`] states the rule); the
+//!     tessellation's own size only sets the faceting, `s^2 / 8R` (0.008 dr
+//!     on the seed's shell);
 //! 12. `input`: SHA-256 of the input files;
 //! 13. `pack`: the case, whose `meta.json` holds the scene with every value
 //!     used, and the [`SeedReport`] (`report`).

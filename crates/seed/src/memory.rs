@@ -38,7 +38,8 @@ pub(crate) fn check_budget(
         })
         .sum::<f64>();
     let est_particles = liquid_volume / dr.powi(3);
-    let est_elements = 2.5 * wall_area / (element_size * element_size);
+    // Elements of about element_size^2 each (the rule allows 0.5 to 1.5).
+    let est_elements = 1.2 * wall_area / (element_size * element_size);
     let mib = (est_particles * BYTES_PER_PARTICLE + est_elements * BYTES_PER_ELEMENT) / 1048576.0;
     if mib.is_nan() || mib > budget_mib {
         return Err(SeedError::invalid(
