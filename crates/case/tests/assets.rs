@@ -123,4 +123,12 @@ fn dam_break_geometry_matches_the_experiment() {
     assert!(close(s.obstacles[0].max, to_tank([0.8245, 0.698, 0.161])));
     // 30 particles over the 0.55 m column.
     assert!((0.55 / s.resolution.dr.unwrap() - 30.0).abs() < 0.1);
+    // The gauges at the experiment's positions (README of the data): H2 and
+    // H4 at y = 0.5 m on the floor, P1 and P3 on the box's face to the water
+    // at z = 0.021 and 0.101 m, on its centre line y = (0.295 + 0.698) / 2.
+    let probe = |name: &str| s.probes.iter().find(|p| p.name == name).unwrap().point;
+    assert!(close(probe("H2"), to_tank([0.992, 0.5, 0.0])));
+    assert!(close(probe("H4"), to_tank([2.638, 0.5, 0.0])));
+    assert!(close(probe("P1"), to_tank([0.8245, 0.4965, 0.021])));
+    assert!(close(probe("P3"), to_tank([0.8245, 0.4965, 0.101])));
 }

@@ -37,7 +37,7 @@ pub const STEP: f64 = 0.5;
 /// Largest move of one particle in one iteration, in `dr`.
 pub const MAX_STEP: f64 = 0.2;
 /// Distance in `dr` a relaxed particle keeps from the walls and the level.
-pub const CLEARANCE: f64 = 0.5;
+pub const CLEARANCE: f64 = 0.2;
 /// Residual `rms |E| dr` at which the relaxation stops.
 pub const TOLERANCE: f64 = 1e-3;
 /// Most iterations.

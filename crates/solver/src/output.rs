@@ -576,6 +576,10 @@ pub struct RunReport {
     pub particle_steps_per_s: f64,
     /// Guard counters.
     pub counters: GuardCounters,
+    /// Share of particle-steps on which the wall bounce (the penetration
+    /// guard) acted: `counters.penetration / (n_particles steps)`.
+    #[serde(default)]
+    pub penetration_share: f64,
     /// The plan of passes, as the solver serialises it.
     pub plan: serde_json::Value,
     /// How moments are made non-dimensional (with loads on).

@@ -29,7 +29,7 @@ pub enum Buffer {
     WallGradient,
     /// `sum_b W^_ib n_b s_b`, the wall completion of the shifting sum.
     ShiftWall,
-    /// Wall image `A_i` (symmetric, 6 components).
+    /// Wall image `A_i` (symmetric, 6 components) and `C_i` (9).
     WallImage,
     /// Shepard factor `gamma_i` (free-surface detection).
     Gamma,
@@ -70,7 +70,8 @@ impl Buffer {
             | Buffer::DensityGradient
             | Buffer::Acceleration
             | Buffer::Shifting => 3,
-            Buffer::WallMoment | Buffer::Renormalisation | Buffer::WallImage => 6,
+            Buffer::WallMoment | Buffer::Renormalisation => 6,
+            Buffer::WallImage => 15,
             Buffer::Elements => 11,
             _ => 1,
         }

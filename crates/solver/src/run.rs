@@ -315,6 +315,12 @@ impl Driver<'_> {
         r.t = self.sim.time();
         r.wall_s = self.wall_before + self.session_start.elapsed().as_secs_f64();
         r.counters = self.sim.counters();
+        let particle_steps = self.sim.n_particles() as f64 * r.steps as f64;
+        r.penetration_share = if particle_steps > 0.0 {
+            r.counters.penetration as f64 / particle_steps
+        } else {
+            0.0
+        };
         if self.loop_wall > 0.0 {
             r.pair_interactions_per_s = self.loop_pairs as f64 / self.loop_wall;
             r.particle_steps_per_s =
@@ -467,6 +473,7 @@ pub fn run_case(case: &Case, case_dir: &Path, opts: &RunOptions) -> Result<RunRe
         pair_interactions: state.pairs,
         pair_interactions_per_s: 0.0,
         particle_steps_per_s: 0.0,
+        penetration_share: 0.0,
         counters: sim.counters(),
         plan,
         moment_scale: cols

@@ -311,6 +311,7 @@ fn run_report_json() {
         pair_interactions: 1000,
         pair_interactions_per_s: 2000.0,
         particle_steps_per_s: 2400.0,
+        penetration_share: 0.004,
         counters: GuardCounters::default(),
         plan: serde_json::json!({"passes": ["density"]}),
         moment_scale: None,

@@ -49,11 +49,12 @@ fn oversized_fixed_dt_trips_a_guard_and_keeps_the_last_good_state() {
         .iter()
         .all(|p| p.iter().all(|c| c.is_finite())));
     assert!(snap.density.iter().all(|d| d.is_finite()));
-    // The last good state passes the density guard (5 %).
+    // The last good state passes the density guard (its default, 20 %).
+    let limit = slosh_case::scene::Guards::default().max_density_deviation as f32;
     assert!(snap
         .density
         .iter()
-        .all(|d| ((d - 1000.0) / 1000.0).abs() <= 0.05));
+        .all(|d| ((d - 1000.0) / 1000.0).abs() <= limit));
 }
 
 #[test]

@@ -21,22 +21,22 @@ fn allocated(s: &Simulation, b: Buffer) -> usize {
 
 #[test]
 fn no_surface_tension_no_shifting_no_buffers() {
-    // Without shifting, surface tension or an output that needs them,
-    // nothing asks for the renormalisation or the surface passes.
-    let s = sim("[physics]\nshifting = false\ndiffusion = \"simple\"").unwrap();
+    // Without shifting, surface tension, detection or an output that
+    // needs them, only the walls' image asks for the renormalised density
+    // gradient; no surface pass and no surface buffer.
+    let s = sim("[physics]\nshifting = false\ndiffusion = \"simple\"\nfree_surface = \"off\"")
+        .unwrap();
     let plan: &Plan = s.plan();
     plan.validate().unwrap();
-    assert!(!plan.has_pass(PassKind::Renormalisation));
-    assert!(!plan.has_pass(PassKind::Gradients));
+    assert!(plan.has_pass(PassKind::Renormalisation));
+    assert!(plan.has_buffer(Buffer::DensityGradient) && plan.has_buffer(Buffer::WallImage));
     assert!(!plan.has_pass(PassKind::Shifting));
     for b in [
         Buffer::Normal,
         Buffer::Shifting,
         Buffer::ShiftWall,
-        Buffer::Renormalisation,
         Buffer::Lambda,
         Buffer::FreeSurface,
-        Buffer::DensityGradient,
         Buffer::WallMoment,
         Buffer::Gamma,
     ] {
@@ -69,17 +69,14 @@ fn default_scheme_plans_every_term() {
         let n = allocated(&s, b);
         assert!(n >= s.n_particles(), "{b:?} allocated {n}");
     }
-    // Full diffusion without shifting or outputs: L and G, no detection;
-    // the hydrostatic form needs no G.
+    // Full diffusion without shifting or outputs: L and G, no detection
+    // (with "auto", shifting is what asks for it).
     let s = sim("[physics]\ndiffusion = \"full\"\nshifting = false").unwrap();
     assert!(s.plan().has_buffer(Buffer::Renormalisation));
     assert!(s.plan().has_buffer(Buffer::DensityGradient));
     assert!(!s.plan().has_buffer(Buffer::FreeSurface));
     assert!(!s.plan().has_buffer(Buffer::Normal));
     assert!(!s.plan().has_buffer(Buffer::Gamma));
-    let s = sim("[physics]\ndiffusion = \"hydrostatic\"\nshifting = false").unwrap();
-    assert!(!s.plan().has_buffer(Buffer::DensityGradient));
-    assert!(!s.plan().has_pass(PassKind::Gradients));
     // Shifting without detection: no free-surface treatment, so the
     // shifting pass reads neither flags nor normals.
     let s = sim("[physics]\nfree_surface = \"off\"").unwrap();

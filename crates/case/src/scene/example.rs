@@ -33,13 +33,7 @@ impl Scene {
             },
             fluid: Fluid::default(),
             gravity: [0.0, 0.0, -9.81],
-            // The upper end of method.md's artificial-viscosity range: at
-            // 8 particles across the depth the start-up transient of the
-            // seeded lattice needs it (see assets/default.toml).
-            physics: Physics {
-                alpha: 0.05,
-                ..Physics::default()
-            },
+            physics: Physics::default(),
             motion: Motion {
                 pivot: [0.0; 3],
                 rotation: Some(Rotation {

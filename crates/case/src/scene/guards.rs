@@ -6,7 +6,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Guards {
-    /// Largest `|rho - rho0| / rho0`.
+    /// Largest `|rho - rho0| / rho0`. The default, 0.2, is twice the
+    /// water-hammer change `U / c0` of an impact at the design Mach number
+    /// 0.1 (`c0 = 10 u_max`), so that impacts run and blow-ups stop.
     pub max_density_deviation: f64,
     /// Smallest time step (s).
     pub min_dt: f64,
@@ -17,7 +19,7 @@ pub struct Guards {
 impl Default for Guards {
     fn default() -> Self {
         Guards {
-            max_density_deviation: 0.05,
+            max_density_deviation: 0.2,
             min_dt: 1e-8,
             max_neighbours: 400,
         }

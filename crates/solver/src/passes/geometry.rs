@@ -38,10 +38,9 @@
 //! hydrostatically from the particle, `p_i + rho_i g . (r_b - r_i)` (`g` the
 //! frame's body force at rest), is positive; each element's share of `A_i`
 //! is weighted by `clamp(p_b / (rho_i |g| dr) + 1/2, 0, 1)`, 1 in the deep
-//! liquid. The momentum and continuity passes use `A_i` as a pair of
-//! adjoint operators, so it exchanges no energy (see [`super::momentum`]).
+//! liquid. The momentum pass applies it (see [`super::momentum`]).
 
-use super::{Env, FluidView, FrameAcc, Sym, V3};
+use super::{Env, FluidView, FrameAcc, Image, Sym, V3};
 use crate::params::{Params, GAMMA_FLOOR, SHIFT_R};
 use crate::walls::shepard_term_fast;
 use rayon::prelude::*;
@@ -79,8 +78,8 @@ pub struct GeometryOut {
     pub wall_gradient: V3,
     /// `sum_b W^_ib n_b s_b` (shifting only).
     pub shift_wall: V3,
-    /// The wall image `A_i` (symmetric).
-    pub wall_image: Sym,
+    /// The wall image `A_i` and `C_i`.
+    pub wall_image: Image,
     /// Shepard factor, floored at [`GAMMA_FLOOR`].
     pub gamma: f32,
     /// Wall moment `M_i` (symmetric part).
@@ -102,7 +101,7 @@ pub fn particle(env: &Env, c: &Consts, f: &FluidView, fr: &FrameAcc, i: usize) -
     let mut gamma = 1.0f64;
     let mut eg = [0f32; 3];
     let mut gs = [0f32; 3];
-    let mut image = [0f32; 6];
+    let mut image = [0f32; 15];
     let mut volume = 0f64;
     let mut m = [0f32; 6];
     super::for_wall_neighbours(env, x, f.cell[i], |b, r, r2| {
@@ -136,6 +135,15 @@ pub fn particle(env: &Env, c: &Consts, f: &FluidView, fr: &FrameAcc, i: usize) -
         image[3] += 0.5 * (r[0] * n[1] + r[1] * n[0]) * wws;
         image[4] += 0.5 * (r[0] * n[2] + r[2] * n[0]) * wws;
         image[5] += 0.5 * (r[1] * n[2] + r[2] * n[1]) * wws;
+        // A_b n_b = wet [-t n + (r + (r . n) n) W s / 2] (|n| = 1).
+        let rn = super::dot(r, n);
+        let wt = wet * t as f32;
+        let an = [0, 1, 2].map(|k| -wt * n[k] + 0.5 * (r[k] + rn * n[k]) * wws);
+        for k in 0..3 {
+            for l in 0..3 {
+                image[6 + 3 * k + l] += an[k] * n[l];
+            }
+        }
         if c.free_surface != 0 {
             m[0] += r[0] * n[0] * ws;
             m[1] += r[1] * n[1] * ws;
@@ -165,7 +173,7 @@ pub struct Outputs<'a> {
     /// Shifting completion (shifting only).
     pub shift_wall: &'a mut [V3],
     /// Wall image.
-    pub wall_image: &'a mut [Sym],
+    pub wall_image: &'a mut [Image],
     /// Shepard factor (free-surface detection only).
     pub gamma: &'a mut [f32],
     /// Wall moment (free-surface detection only).

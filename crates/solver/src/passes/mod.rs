@@ -26,6 +26,11 @@ pub type V3 = [f32; 3];
 /// Symmetric 3x3 as `[xx, yy, zz, xy, xz, yz]`.
 pub type Sym = [f32; 6];
 
+/// The wall image of a particle: the symmetric `A` (6 components, as
+/// [`Sym`]) and the general `C = sum_b (A_b n_b) (x) n_b` (9, row-major),
+/// see [`geometry`](self::geometry).
+pub type Image = [f32; 15];
+
 /// The identity as [`Sym`].
 pub const SYM_I: Sym = [1.0, 1.0, 1.0, 0.0, 0.0, 0.0];
 

@@ -24,11 +24,9 @@
 //!   and `n` the unit `E_w`, and takes its normal part from the walls'
 //!   Neumann condition, `rho_i (n n) g`. At rest it holds up the liquid
 //!   next to the walls; in motion it gives it the acceleration of the bulk.
-//!   Its tangential part has its adjoint in the continuity pass,
-//!   `-rho_i sum_j (v_j + v_i) . gradW V_j` with `v = L (I - n n) A u` (the
-//!   image continues the tangential velocity, as a free-slip mirror does),
-//!   and the pair does no net work; the normal part depends on the
-//!   position only (docs/solver.md). Its reaction is part of the loads.
+//!   It has no adjoint in the continuity pass (which raised the sloshing
+//!   frequency by 8 %, see [`super::continuity`]); the audit writes its
+//!   work, `W_wall_image`. Its reaction is part of the loads.
 //! - No-slip walls add `sum_b 2 mu (u_b - u_i)_t W_ib s_b / (rho_i max(|r_ib . n_b|, dr))`
 //!   ([`wall_shear`]); free-slip walls exert no tangential stress.
 //! - Surface tension (when `sigma > 0`; continuum surface force as in
@@ -88,7 +86,7 @@ pub struct Inputs<'a> {
     /// `E_w = sum_b W n s`.
     pub wall_gradient: &'a [V3],
     /// Wall images `A`.
-    pub wall_image: &'a [Sym],
+    pub wall_image: &'a [super::Image],
     /// Renormalised density gradients `G`.
     pub grad_rho: &'a [V3],
     /// Shifting velocities (consistent shifting only).
@@ -115,26 +113,20 @@ pub fn wall_shear(mu: f32, u: V3, n: V3, r: V3, ws: f32, dr: f32) -> V3 {
     ]
 }
 
-/// The wall image's acceleration `-A [c0^2 (I - n n) G + rho (n n) g] / rho`
-/// of a particle of density `rho`, with `n` the unit wall sum `ew` and `g`
-/// the frame's body force at rest: the image continues the tangential
-/// pressure gradient of the liquid and takes the normal one from the
-/// walls' Neumann condition, `dp/dn = rho g . n`. The tank feels `-m`
-/// times it.
+/// The wall image's acceleration
+/// `-sum_b A_b [c0^2 (I - n_b n_b) G + rho (n_b n_b) g] / rho = -[c0^2 A G + C (rho g - c0^2 G)] / rho`
+/// of a particle of density `rho`, with `g` the frame's body force at rest:
+/// each element's share of the image continues the liquid's pressure
+/// gradient along the element and takes the normal part from its Neumann
+/// condition, `dp/dn = rho g . n_b`. One formula for a flat wall, an edge
+/// and a corner. The tank feels `-m` times it.
 #[inline(always)]
-pub fn wall_image(c2: f32, rho: f32, a: &Sym, grad_rho: V3, ew: V3, g: V3) -> V3 {
-    let e2 = super::dot(ew, ew);
-    let (gn, tn) = if e2 > 0.0 {
-        (super::dot(grad_rho, ew) / e2, super::dot(g, ew) / e2)
-    } else {
-        (0.0, 0.0)
-    };
-    let gp = [
-        c2 * (grad_rho[0] - gn * ew[0]) + rho * tn * ew[0],
-        c2 * (grad_rho[1] - gn * ew[1]) + rho * tn * ew[1],
-        c2 * (grad_rho[2] - gn * ew[2]) + rho * tn * ew[2],
-    ];
-    super::scale(-1.0 / rho, super::sym_mul(a, gp))
+pub fn wall_image(c2: f32, rho: f32, a: &super::Image, grad_rho: V3, g: V3) -> V3 {
+    let sym: Sym = [a[0], a[1], a[2], a[3], a[4], a[5]];
+    let ag = super::sym_mul(&sym, grad_rho);
+    let v = [0, 1, 2].map(|k| rho * g[k] - c2 * grad_rho[k]);
+    let cv = [0, 1, 2].map(|k| a[6 + 3 * k] * v[0] + a[7 + 3 * k] * v[1] + a[8 + 3 * k] * v[2]);
+    [0, 1, 2].map(|k| -(c2 * ag[k] + cv[k]) / rho)
 }
 
 /// Acceleration and fluid-neighbour count of particle `i`; with `audit`,
@@ -204,7 +196,6 @@ pub fn particle(
         rho_i,
         &inp.wall_image[i],
         inp.grad_rho[i],
-        inp.wall_gradient[i],
         fr.at(xi, [0.0; 3]),
     );
     let mut acc = [0f32; 3];
