@@ -364,8 +364,8 @@ pub(crate) fn fill_liquid(
             let inside = |p: &[f64; 3]| {
                 let mut d = (-sdf.signed_distance(*p)).min(fill_level.level - p[2]);
                 if let Some(r) = liquid.region {
-                    for k in 0..3 {
-                        d = d.min(p[k] - r.min[k]).min(r.max[k] - p[k]);
+                    for (k, pk) in p.iter().enumerate() {
+                        d = d.min(pk - r.min[k]).min(r.max[k] - pk);
                     }
                 }
                 d
@@ -378,7 +378,7 @@ pub(crate) fn fill_liquid(
                 (std::cmp::Reverse(depth), scatter(p))
             };
             let mut keyed: Vec<_> = f.points.iter().map(|p| (key(p), *p)).collect();
-            keyed.sort_by(|a, b| a.0.cmp(&b.0));
+            keyed.sort_by_key(|k| k.0);
             f.sdf_queries += keyed.len() as u64;
             f.points = keyed.into_iter().take(target).map(|k| k.1).collect();
         }

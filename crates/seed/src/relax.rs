@@ -282,8 +282,8 @@ fn residuals(
                 let r2 = dot(r, r);
                 if r2 < r2max {
                     let ws = k.w(r2.sqrt()) * bounds.area[b];
-                    for c in 0..3 {
-                        e[c] += ws * bounds.normal[b][c];
+                    for (ec, nc) in e.iter_mut().zip(bounds.normal[b]) {
+                        *ec += ws * nc;
                     }
                 }
             });
@@ -303,8 +303,8 @@ fn rms_and_max(e: &[[f64; 3]], dr: f64) -> (f64, f64) {
 /// Keeps `p` [`CLEARANCE`] `dr` inside the liquid region.
 fn contain(p: &mut [f64; 3], sdf: &dyn Sdf, region: &Aabb, dr: f64) {
     let c = CLEARANCE * dr;
-    for k in 0..3 {
-        p[k] = p[k].clamp(region.min[k] + c, region.max[k] - c);
+    for (k, pk) in p.iter_mut().enumerate() {
+        *pk = pk.clamp(region.min[k] + c, region.max[k] - c);
     }
     for _ in 0..3 {
         let d = sdf.signed_distance(*p);
@@ -321,7 +321,7 @@ fn contain(p: &mut [f64; 3], sdf: &dyn Sdf, region: &Aabb, dr: f64) {
             g[k] = (sdf.signed_distance(a) - sdf.signed_distance(b)) / (2.0 * e);
         }
         let gn = dot(g, g).sqrt();
-        if !(gn > 0.0) {
+        if gn.is_nan() || gn <= 0.0 {
             return;
         }
         for k in 0..3 {

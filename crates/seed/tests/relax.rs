@@ -49,7 +49,10 @@ fn relaxed_cylinder_fills_the_liquid_evenly() {
     let n = case.fluid.position.len();
     assert_eq!(n, (exact / dr.powi(3)).round() as usize);
     let total: f64 = case.fluid.mass.iter().map(|&v| v as f64).sum();
-    assert!((total - 1000.0 * exact).abs() < 1e-6 * 1000.0 * exact, "{total}");
+    assert!(
+        (total - 1000.0 * exact).abs() < 1e-6 * 1000.0 * exact,
+        "{total}"
+    );
     let m0 = case.fluid.mass[0];
     assert!(case.fluid.mass.iter().all(|&v| v == m0));
     // The consistency error falls well below that of a lattice next to a
@@ -65,16 +68,21 @@ fn relaxed_cylinder_fills_the_liquid_evenly() {
         let q = [p[0] as f64, p[1] as f64, p[2] as f64];
         let shell = R - q[1].hypot(q[2]);
         let head = 0.5 * L - q[0].abs();
-        assert!(shell.min(head) >= clear, "{q:?} closer than 0.2 dr to a wall");
+        assert!(
+            shell.min(head) >= clear,
+            "{q:?} closer than 0.2 dr to a wall"
+        );
         assert!(q[2] <= -clear, "{q:?} above the level");
     }
     // Spread evenly: the particles' centroid is the liquid's, -4R/(3 pi)
     // below the axis (measured 0.013 dr off, and 0.013 dr along x; the
     // lattice with equal masses misses the height by 0.059 dr).
-    let mean = |k: usize| {
-        case.fluid.position.iter().map(|p| p[k] as f64).sum::<f64>() / n as f64
-    };
-    assert!((mean(2) + 4.0 * R / (3.0 * PI)).abs() < 0.03 * dr, "{}", mean(2));
+    let mean = |k: usize| case.fluid.position.iter().map(|p| p[k] as f64).sum::<f64>() / n as f64;
+    assert!(
+        (mean(2) + 4.0 * R / (3.0 * PI)).abs() < 0.03 * dr,
+        "{}",
+        mean(2)
+    );
     assert!(mean(0).abs() < 0.03 * dr, "{}", mean(0));
     assert!(mean(1).abs() < 0.03 * dr, "{}", mean(1));
 }

@@ -212,7 +212,12 @@ impl Plan {
             push(K::Shifting, inp, vec![B::Shifting], vec![]);
         }
         let mut inp = fluid.to_vec();
-        inp.extend([B::Velocity, B::WallGradient, B::WallImage, B::DensityGradient]);
+        inp.extend([
+            B::Velocity,
+            B::WallGradient,
+            B::WallImage,
+            B::DensityGradient,
+        ]);
         let mut opts: Vec<String> = vec![];
         if p.shifting {
             inp.push(B::Shifting);

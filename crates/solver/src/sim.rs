@@ -483,9 +483,11 @@ impl Simulation {
             &view,
             &inputs,
             &fr,
-            &mut self.acc,
-            &mut self.neighbours,
-            &mut self.audit_acc,
+            passes::momentum::Outputs {
+                acc: &mut self.acc,
+                neighbours: &mut self.neighbours,
+                audit: &mut self.audit_acc,
+            },
         );
         self.times.momentum += t5.elapsed().as_secs_f64();
         self.last_frame = Some(*frame);

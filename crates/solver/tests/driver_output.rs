@@ -53,7 +53,9 @@ fn header_follows_output_switches() {
     });
     assert_eq!(all.len(), 2 + 18 + 2 + 5);
     assert_eq!(&all[..4], &["t", "angle_deg", "Fx", "Fy"]);
-    assert!(["Mz_world", "Mz_fluid", "Ekin"].iter().all(|c| all.iter().any(|a| a == c)));
+    assert!(["Mz_world", "Mz_fluid", "Ekin"]
+        .iter()
+        .all(|c| all.iter().any(|a| a == c)));
     let bare = timeseries_header(&Columns {
         loads: false,
         energies: false,

@@ -117,7 +117,6 @@ fn at_rest(t_end: f64) -> Cyl {
         .count();
     let layer_err = layers.worst_error(rho0 * g, rho0 * g * radius, "rho0 g R", 2.0 * h);
     let nq = ke.len() / 4;
-    let nt = ke.len() / 10;
     print_tenths("KE (J)", &ke);
     let r = Cyl {
         dev_max,

@@ -24,8 +24,8 @@ fn no_surface_tension_no_shifting_no_buffers() {
     // Without shifting, surface tension, detection or an output that
     // needs them, only the walls' image asks for the renormalised density
     // gradient; no surface pass and no surface buffer.
-    let s = sim("[physics]\nshifting = false\ndiffusion = \"simple\"\nfree_surface = \"off\"")
-        .unwrap();
+    let s =
+        sim("[physics]\nshifting = false\ndiffusion = \"simple\"\nfree_surface = \"off\"").unwrap();
     let plan: &Plan = s.plan();
     plan.validate().unwrap();
     assert!(plan.has_pass(PassKind::Renormalisation));

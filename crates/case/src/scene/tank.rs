@@ -199,6 +199,22 @@ impl Tank {
     }
 }
 
+/// Crown and knuckle radii of torispherical heads: the given ones, else the
+/// defaults `2 radius` and `0.2 radius`. The same as
+/// `slosh_geom::Heads::torispherical_radii`, which this crate cannot call (it
+/// does not depend on the geometry); a test of `slosh-seed` keeps the
+/// defaults, the head depth and the validity rule of the two equal.
+pub(crate) fn torispherical_radii(
+    radius: f64,
+    crown: Option<f64>,
+    knuckle: Option<f64>,
+) -> (f64, f64) {
+    (
+        crown.unwrap_or(2.0 * radius),
+        knuckle.unwrap_or(0.2 * radius),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -260,20 +276,4 @@ mod tests {
             Some(([-2.0; 3], [2.0; 3]))
         );
     }
-}
-
-/// Crown and knuckle radii of torispherical heads: the given ones, else the
-/// defaults `2 radius` and `0.2 radius`. The same as
-/// `slosh_geom::Heads::torispherical_radii`, which this crate cannot call (it
-/// does not depend on the geometry); a test of `slosh-seed` keeps the
-/// defaults, the head depth and the validity rule of the two equal.
-pub(crate) fn torispherical_radii(
-    radius: f64,
-    crown: Option<f64>,
-    knuckle: Option<f64>,
-) -> (f64, f64) {
-    (
-        crown.unwrap_or(2.0 * radius),
-        knuckle.unwrap_or(0.2 * radius),
-    )
 }

@@ -156,7 +156,11 @@ pub fn particle(
     let mut col = [0f32; 3];
     let mut divn = 0f32;
     let mut tr = [0f32; 3];
-    let ldu = if shifting { super::sym_mul(&inp.l[i], dui) } else { [0.0; 3] };
+    let ldu = if shifting {
+        super::sym_mul(&inp.l[i], dui)
+    } else {
+        [0.0; 3]
+    };
     let mut nb = 0u32;
     super::for_fluid_neighbours(env, f, i, |j, r, r2| {
         nb += 1;
@@ -228,18 +232,23 @@ pub fn particle(
     (acc, nb)
 }
 
-/// All particles; returns the fluid pairs visited. `audit` empty: no
-/// audit.
-pub fn run(
-    env: &Env,
-    c: &Consts,
-    f: &FluidView,
-    inp: &Inputs,
-    fr: &FrameAcc,
-    acc: &mut [V3],
-    neighbours: &mut [u32],
-    audit: &mut [AccTerms],
-) -> u64 {
+/// Output buffers of the pass.
+pub struct Outputs<'a> {
+    /// Accelerations.
+    pub acc: &'a mut [V3],
+    /// Fluid-neighbour counts.
+    pub neighbours: &'a mut [u32],
+    /// Term accelerations of the audit; empty: no audit.
+    pub audit: &'a mut [AccTerms],
+}
+
+/// All particles; returns the fluid pairs visited.
+pub fn run(env: &Env, c: &Consts, f: &FluidView, inp: &Inputs, fr: &FrameAcc, out: Outputs) -> u64 {
+    let Outputs {
+        acc,
+        neighbours,
+        audit,
+    } = out;
     if audit.is_empty() {
         (acc, neighbours)
             .into_par_iter()
