@@ -3,10 +3,11 @@
 //!
 //! - **Height** above the foot `x0` along the tank frame's `+z`: the liquid
 //!   fraction `f(z) = sum_j V_j W(x - x_j) / gamma(x)` (the Shepard sum
-//!   over the walls' geometric Shepard factor, so that a point on the floor
-//!   under the liquid reads 1) is sampled every `dr / 4` from the foot up;
-//!   the height is the first crossing of `f = 1/2`, linearly interpolated
-//!   (0 when the foot is dry). Splashes above a gap do not count.
+//!   over the walls' geometric Shepard factor, so that a point next to the
+//!   floor under the liquid reads 1) is sampled every `dr / 4` from `dr / 2`
+//!   above the foot up; the height is the first crossing of `f = 1/2`,
+//!   linearly interpolated (0 when the first sample is dry: less than
+//!   `dr / 2` of liquid). Splashes above a gap do not count.
 //! - **Pressure** at a point on a wall: the mean, weighted by area, over
 //!   the boundary elements within the sensor radius (the nearest element
 //!   when none is) of the wall pressure extrapolated from the particles,
@@ -118,8 +119,11 @@ fn fraction(env: &Env, f: &FluidView, x: V3) -> f32 {
 /// Height of the liquid above `foot`.
 fn height(env: &Env, f: &FluidView, foot: V3, top: f32) -> f64 {
     let step = 0.25 * env.dr;
-    let mut z0 = foot[2];
-    let mut f0 = fraction(env, f, foot);
+    // From dr/2 above the foot: a foot on a wall would otherwise sample the
+    // wall itself, where the one-point elements in its plane leave the
+    // Shepard factor undefined.
+    let mut z0 = foot[2] + 0.5 * env.dr;
+    let mut f0 = fraction(env, f, [foot[0], foot[1], z0]);
     if f0 < 0.5 {
         return 0.0;
     }
