@@ -196,10 +196,12 @@ fn seeded_cylinder_settles_at_rest() {
     assert!(r.guard_share < 0.01, "wall bounce share {}", r.guard_share);
     // Interior pressure (time-averaged over the last quarter, dr-thick
     // layers deeper than the kernel support 2h): the scheme reads high by
-    // 3.4 % of rho0 g R on average and 5 % in the deepest layer, next to
-    // the shell (an open problem, docs/solver.md: the loads are exact, so
-    // the excess is balanced by the wall image next to the shell). Issue
-    // 4's 1 % is not met; these bounds keep the figures from getting worse.
+    // 3.4 % of rho0 g R on average, 0.29 dr of head, and 5 % in the deepest
+    // layer, next to the shell. The symmetric pressure gradient does not
+    // hold the hydrostatic field at the free surface and the excess carries
+    // down the column; it falls faster than dr (physics_still.rs,
+    // docs/solver.md). Issue 4's 1 % is not met at 8 across; these bounds
+    // keep the figures from getting worse.
     assert!(
         r.p_offset.abs() < 0.045,
         "interior pressure offset {}",

@@ -138,11 +138,22 @@ fn still_box_stays_hydrostatic() {
     // to 8.3e-4 J. The wall-tangential form (the default before) gave
     // 0.90 % / -0.23 dr / 0.52 % with the guard on 16 % of particle-steps.
     let r = still_box(12.0, 30.0);
-    // The interior reads about 1 % of rho0 g H high (an open problem,
-    // docs/solver.md); 1.5 % keeps it from getting worse.
+    // The interior reads about 1 % of rho0 g H high: the symmetric
+    // pressure gradient does not hold the hydrostatic field at a free
+    // surface (its truncated kernel asks the top layers for more pressure,
+    // docs/solver.md), and the excess carries down the column. It is a
+    // resolution error: at 8 across it is 2.87 % (measured), so it falls
+    // faster than dr (12/8 = 1.5); the check below runs both.
     assert!(
         r.layer_err < 0.015,
         "interior pressure error {}",
+        r.layer_err
+    );
+    let coarse = still_box(8.0, 30.0);
+    assert!(
+        r.layer_err < coarse.layer_err / 1.5,
+        "the layer error does not converge: {} at 8 across, {} at 12",
+        coarse.layer_err,
         r.layer_err
     );
     assert!(r.drift.abs() < 0.5 * r.dr, "surface drift {}", r.drift);
