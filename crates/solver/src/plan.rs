@@ -249,7 +249,8 @@ impl Plan {
         push(K::Kick, inp, out, vec![]);
         let mut inp = fluid.to_vec();
         inp.extend([B::Velocity, B::WallGradient]);
-        if full {
+        // G: the full δ term's, and the shifting transport's `du . G`.
+        if full || p.shifting {
             inp.push(B::DensityGradient);
         }
         if p.shifting {
