@@ -1,0 +1,121 @@
+//! `run.json`: the run report.
+
+use super::*;
+
+/// State of a run in `run.json`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunStatus {
+    /// The run is in progress (or was killed without a chance to say so).
+    Running,
+    /// The run reached its end time.
+    Completed,
+    /// A guard stopped the run; the last good state is on disk.
+    Failed,
+    /// Stopped on request (Ctrl-C or a step limit); resumable.
+    Interrupted,
+}
+
+impl RunStatus {
+    /// Whether a command should exit with success: only `Completed`.
+    pub fn is_success(self) -> bool {
+        self == RunStatus::Completed
+    }
+
+    /// The status as written in `run.json`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            RunStatus::Running => "running",
+            RunStatus::Completed => "completed",
+            RunStatus::Failed => "failed",
+            RunStatus::Interrupted => "interrupted",
+        }
+    }
+}
+
+/// Paths of a run's outputs, relative to the run folder.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct OutputPaths {
+    /// The scene the run was made from (TOML).
+    pub scene: String,
+    /// `timeseries.csv`.
+    pub timeseries: String,
+    /// `timeseries_filtered.csv`, when written.
+    pub timeseries_filtered: Option<String>,
+    /// `snapshots.pvd`, when snapshots are on.
+    pub snapshots_pvd: Option<String>,
+    /// Number of snapshots written.
+    pub snapshots: usize,
+    /// `checkpoint.npz`, when written.
+    pub checkpoint: Option<String>,
+    /// `failed_state.vtu`, after a guard trip.
+    pub failed_state: Option<String>,
+}
+
+/// The run report, `run.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunReport {
+    /// Always `slosh-run`.
+    pub format: String,
+    /// Version of the solver that wrote it.
+    pub version: String,
+    /// Scene name.
+    pub scene: String,
+    /// Run state.
+    pub status: RunStatus,
+    /// One-line cause of the status.
+    pub cause: String,
+    /// The guard that stopped a failed run.
+    pub failure: Option<GuardTrip>,
+    /// Steps taken.
+    pub steps: u64,
+    /// Physical time reached (s).
+    pub t: f64,
+    /// Target end time (s).
+    pub t_end: f64,
+    /// Wall-clock time of the whole run, over all resumes (s).
+    pub wall_s: f64,
+    /// Fluid particles.
+    pub n_particles: usize,
+    /// Boundary elements.
+    pub n_elements: usize,
+    /// Fluid-fluid pair interactions evaluated, whole run.
+    pub pair_interactions: u64,
+    /// Pair interactions per wall second, this session's stepping loop.
+    pub pair_interactions_per_s: f64,
+    /// Particles times steps per wall second, this session's stepping loop.
+    pub particle_steps_per_s: f64,
+    /// Guard counters.
+    pub counters: GuardCounters,
+    /// Share of particle-steps on which the wall bounce (the penetration
+    /// guard) acted: `counters.penetration / (n_particles steps)`.
+    #[serde(default)]
+    pub penetration_share: f64,
+    /// The plan of passes, as the solver serialises it.
+    pub plan: serde_json::Value,
+    /// How moments are made non-dimensional (with loads on).
+    pub moment_scale: Option<MomentScale>,
+    /// Amplitudes of the filtered moments (with loads on).
+    pub moments: Option<MomentFigures>,
+    /// Output files.
+    pub outputs: OutputPaths,
+    /// Times this run was resumed from a checkpoint.
+    pub resumed: u32,
+    /// Notes about outputs that could not be produced as asked.
+    pub warnings: Vec<String>,
+}
+
+impl RunReport {
+    /// Write `run.json` in `dir` atomically.
+    pub fn write(&self, dir: &Path) -> Result<(), SolverError> {
+        let path = dir.join(RUN_JSON);
+        let text = serde_json::to_string_pretty(self).map_err(|e| io_err(&path, e))?;
+        slosh_case::fsutil::write_atomic(&path, text.as_bytes()).map_err(|e| io_err(&path, e))
+    }
+
+    /// Read a `run.json`.
+    pub fn read(path: &Path) -> Result<RunReport, SolverError> {
+        let text = std::fs::read_to_string(path).map_err(|e| io_err(path, e))?;
+        serde_json::from_str(&text).map_err(|e| io_err(path, e))
+    }
+}
