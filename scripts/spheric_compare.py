@@ -67,6 +67,13 @@ def figures(exp, ts):
         j = np.argmax(exp[p][me])
         out[p + "_peak"] = (float(ts["probe_" + p][ms][i]), float(t[ms][i]))
         out[p + "_peak_exp"] = (float(exp[p][me][j]), float(exp["t"][me][j]))
+        # The impact's mean over 0.40-0.50 s: a weakly compressible run's
+        # pressure carries acoustic noise that a single peak samples.
+        if t_end >= 0.5:
+            ws = (t >= 0.4) & (t <= 0.5)
+            we = (exp["t"] >= 0.4) & (exp["t"] <= 0.5)
+            out[p + "_impact_mean"] = float(np.mean(ts["probe_" + p][ws]))
+            out[p + "_impact_mean_exp"] = float(np.mean(exp[p][we]))
     at = lambda s, x: float(np.interp(x, t, s))
     if t_end >= 0.4:
         out["H4_at_0.4"] = at(ts["probe_H4"], 0.4)
@@ -91,6 +98,8 @@ def main():
         for p in ("P1", "P3"):
             (v, tv), (ve, te) = f[p + "_peak"], f[p + "_peak_exp"]
             print(f"  {p} peak {v / 1e3:.2f} kPa at {tv:.3f} s (measured {ve / 1e3:.2f} kPa at {te:.3f} s)")
+            if p + "_impact_mean" in f:
+                print(f"  {p} mean over 0.40-0.50 s {f[p + '_impact_mean'] / 1e3:.2f} kPa (measured {f[p + '_impact_mean_exp'] / 1e3:.2f} kPa)")
         if "H4_at_0.4" in f:
             print(f"  H4 at 0.4 s: {f['H4_at_0.4']:.3f} m (measured {f['H4_at_0.4_exp']:.3f} m)")
     if a.output:

@@ -9,8 +9,9 @@
 //!   linearly interpolated (0 when the first sample is dry: less than
 //!   `dr / 2` of liquid). Splashes above a gap do not count.
 //! - **Pressure** at a point on a wall: the mean, weighted by area, over
-//!   the boundary elements within the sensor radius (the nearest element
-//!   when none is) of the wall pressure extrapolated from the particles,
+//!   the boundary elements within the sensor radius that face as the
+//!   nearest one does (within 25 degrees; the nearest element when none
+//!   is) of the wall pressure extrapolated from the particles,
 //!   `p_b = sum_j [p_j + rho_j g_frame . (r_b - r_j)] W_bj V_j / sum_j W_bj V_j`
 //!   (method.md), or `p0` where no particle is in reach.
 
@@ -70,19 +71,27 @@ pub fn resolve(
                         let r = passes::sub(w.centroid[e], x);
                         passes::dot(r, r)
                     };
-                    let mut elements: Vec<usize> =
-                        (0..w.len()).filter(|&e| d2(e) <= radius * radius).collect();
-                    if elements.is_empty() {
-                        let near = (0..w.len()).min_by(|&a, &b| d2(a).total_cmp(&d2(b)));
-                        match near {
-                            Some(e) if d2(e) < env.k.support2 => elements.push(e),
-                            _ => {
-                                return Err(SolverError::InvalidCase(format!(
-                                    "probes[{i}] ({}): no wall within 2h of {:?}",
-                                    p.name, p.point
-                                )))
-                            }
+                    // The sensor's face: the nearest element's; elements
+                    // within the radius count when they face the same way
+                    // (within 25 degrees), so that a sensor near an edge
+                    // does not average in the other face.
+                    let near = match (0..w.len()).min_by(|&a, &b| d2(a).total_cmp(&d2(b))) {
+                        Some(e) if d2(e) < env.k.support2 => e,
+                        _ => {
+                            return Err(SolverError::InvalidCase(format!(
+                                "probes[{i}] ({}): no wall within 2h of {:?}",
+                                p.name, p.point
+                            )))
                         }
+                    };
+                    let n0 = w.normal[near];
+                    let mut elements: Vec<usize> = (0..w.len())
+                        .filter(|&e| {
+                            d2(e) <= radius * radius && passes::dot(w.normal[e], n0) > 0.9
+                        })
+                        .collect();
+                    if elements.is_empty() {
+                        elements.push(near);
                     }
                     Ok(Resolved::Pressure { elements })
                 }

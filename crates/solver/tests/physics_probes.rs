@@ -37,6 +37,12 @@ radius = 0.01
 name = "side"
 kind = "pressure"
 point = [0.05, 0.0, -0.025]
+
+[[probes]]
+name = "corner"
+kind = "pressure"
+point = [0.05, 0.0, -0.045]
+radius = 0.01
 "#
     .into();
     let case = box_case(&s);
