@@ -115,7 +115,7 @@ def main():
             scale = 1.0 if name.startswith("H") else 1e-3
             axk.plot(exp["t"][m], exp[name][m] * scale, "k", lw=0.8, label="experiment")
             for r, ts, dr in runs:
-                lab = f"slosh dr = {dr} m" if dr else r
+                lab = f"{os.path.basename(os.path.normpath(r))} (dr = {dr} m)" if dr else r
                 axk.plot(ts["t"], ts["probe_" + name] * scale, lw=0.8, label=lab)
             axk.set_ylabel(f"{name} ({'m' if name.startswith('H') else 'kPa'})")
             axk.grid(alpha=0.3)
