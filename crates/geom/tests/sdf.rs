@@ -177,7 +177,11 @@ fn sphere_distance_matches_parry_and_brute_force() {
 
 #[test]
 fn stl_sphere_sign_and_distance() {
-    let path = "/work/shared/data/meshes/trixi-sphere.stl";
+    // ../shared beside the checkout, as CI has it.
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/meshes/trixi-sphere.stl"
+    );
     if !std::path::Path::new(path).exists() {
         eprintln!("{path} missing: skipped");
         return;
