@@ -168,11 +168,4 @@ impl Params {
             tank_max: m.tank_max,
         })
     }
-
-    /// Whether the renormalisation matrix `L` and the density gradient
-    /// `G` are computed: always, since the walls' image needs them (and
-    /// the full δ term, free-surface detection).
-    pub fn needs_renorm(&self) -> bool {
-        true
-    }
 }

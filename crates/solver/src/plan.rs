@@ -183,26 +183,26 @@ impl Plan {
             vec![],
         );
         let fluid = [B::Position, B::Density, B::Mass, B::Cells];
-        if p.needs_renorm() {
-            let mut inp = fluid.to_vec();
-            let mut out = vec![B::Renormalisation];
-            if fs {
-                inp.extend([B::Gamma, B::WallGradient, B::WallMoment]);
-                out.extend([B::Lambda, B::CandidateNormal]);
-            }
-            push(K::Renormalisation, inp, out, vec![]);
-            let mut inp = fluid.to_vec();
-            inp.push(B::Renormalisation);
-            let mut out = vec![B::DensityGradient];
-            if fs {
-                inp.extend([B::Lambda, B::CandidateNormal, B::WallGradient]);
-                out.push(B::FreeSurface);
-                if p.normals {
-                    out.push(B::Normal);
-                }
-            }
-            push(K::Gradients, inp, out, vec![]);
+        // L and G: always, the walls' image needs G (and the full δ term,
+        // shifting's transport and free-surface detection).
+        let mut inp = fluid.to_vec();
+        let mut out = vec![B::Renormalisation];
+        if fs {
+            inp.extend([B::Gamma, B::WallGradient, B::WallMoment]);
+            out.extend([B::Lambda, B::CandidateNormal]);
         }
+        push(K::Renormalisation, inp, out, vec![]);
+        let mut inp = fluid.to_vec();
+        inp.push(B::Renormalisation);
+        let mut out = vec![B::DensityGradient];
+        if fs {
+            inp.extend([B::Lambda, B::CandidateNormal, B::WallGradient]);
+            out.push(B::FreeSurface);
+            if p.normals {
+                out.push(B::Normal);
+            }
+        }
+        push(K::Gradients, inp, out, vec![]);
         if p.shifting {
             let mut inp = fluid.to_vec();
             inp.push(B::ShiftWall);

@@ -178,9 +178,9 @@ impl Simulation {
         let kernel = Kernel::new(params.h);
         let rho0 = params.rho0 as f32;
         let fs = params.free_surface;
-        let renorm = params.needs_renorm();
         let sh = params.shifting;
-        let fluid_passes = 1 + 2 * renorm as u64 + sh as u64;
+        // Renormalisation, gradients and momentum always; shifting if on.
+        let fluid_passes = 3 + sh as u64;
         let mut sim = Simulation {
             sort: CellSort::new(&grid, n),
             id: (0..n as u32).collect(),
@@ -201,7 +201,7 @@ impl Simulation {
             shift_wall: alloc(sh, n, [0.0; 3]),
             wall_image: vec![[0.0; 15]; n],
             wall_moment: alloc(fs, n, [0.0; 6]),
-            renorm: alloc(renorm, n, passes::SYM_I),
+            renorm: vec![passes::SYM_I; n],
             lambda: alloc(fs, n, 1.0),
             cand: alloc(fs, n, [0.0; 3]),
             free_surface: alloc(fs, n, 0),
@@ -426,38 +426,35 @@ impl Simulation {
         );
         let t1 = Instant::now();
         self.times.geometry += (t1 - t0).as_secs_f64();
-        let mut t3 = t1;
-        if p.needs_renorm() {
-            let wp = fs.then(|| passes::renorm::WallParts {
-                gamma: &self.gamma,
-                wall_gradient: &self.wall_gradient,
-                wall_moment: &self.wall_moment,
-            });
-            passes::renorm::run(
-                &env,
-                &view,
-                wp,
-                &mut self.renorm,
-                &mut self.lambda,
-                &mut self.cand,
-            );
-            t3 = Instant::now();
-            self.times.renormalisation += (t3 - t1).as_secs_f64();
-            let si = fs.then(|| passes::gradients::SurfaceIn {
-                lambda: &self.lambda,
-                cand: &self.cand,
-                wall_gradient: &self.wall_gradient,
-            });
-            passes::gradients::run(
-                &env,
-                &view,
-                &self.renorm,
-                si,
-                &mut self.grad_rho,
-                &mut self.free_surface,
-                &mut self.normal,
-            );
-        }
+        let wp = fs.then(|| passes::renorm::WallParts {
+            gamma: &self.gamma,
+            wall_gradient: &self.wall_gradient,
+            wall_moment: &self.wall_moment,
+        });
+        passes::renorm::run(
+            &env,
+            &view,
+            wp,
+            &mut self.renorm,
+            &mut self.lambda,
+            &mut self.cand,
+        );
+        let t3 = Instant::now();
+        self.times.renormalisation += (t3 - t1).as_secs_f64();
+        let si = fs.then(|| passes::gradients::SurfaceIn {
+            lambda: &self.lambda,
+            cand: &self.cand,
+            wall_gradient: &self.wall_gradient,
+        });
+        passes::gradients::run(
+            &env,
+            &view,
+            &self.renorm,
+            si,
+            &mut self.grad_rho,
+            &mut self.free_surface,
+            &mut self.normal,
+        );
         let t4 = Instant::now();
         self.times.gradients += (t4 - t3).as_secs_f64();
         if p.shifting {
