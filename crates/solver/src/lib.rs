@@ -3,6 +3,7 @@
 pub mod types;
 pub use types::*;
 pub mod audit;
+pub mod backend;
 pub mod checkpoint;
 pub mod filter;
 pub mod integrate;
@@ -21,3 +22,4 @@ pub mod walls;
 pub use plan::Plan;
 pub use sim::Simulation;
 pub mod bench;
+pub use backend::Backend;

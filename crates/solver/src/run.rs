@@ -33,6 +33,7 @@
 //! [`RunOptions::resume`] and ends as an uninterrupted one would (see
 //! `tests/driver_run.rs`).
 
+use crate::backend::Backend;
 use crate::checkpoint::{read_checkpoint, write_checkpoint, DriverState, CHECKPOINT};
 use crate::motion::MotionLaw;
 use crate::output::{
@@ -202,11 +203,11 @@ fn positive(name: &str, v: f64) -> Result<f64, SolverError> {
 }
 
 /// Everything the loop writes, with its bookkeeping.
-struct Driver<'a> {
+struct Driver<'a, B: Backend> {
     case: &'a Case,
     out: PathBuf,
     law: MotionLaw,
-    sim: Simulation,
+    sim: B,
     ts: TimeSeriesWriter,
     snaps: Option<SnapshotWriter>,
     state: DriverState,
@@ -236,7 +237,7 @@ fn due(t: f64, k: u64, interval: f64) -> bool {
     t / interval >= k as f64 - SAMPLE_EPS
 }
 
-impl Driver<'_> {
+impl<B: Backend> Driver<'_, B> {
     fn row(&mut self, info: Option<&StepInfo>) -> Result<(), SolverError> {
         let t = self.sim.time();
         let frame = self.law.frame(t);
@@ -387,6 +388,15 @@ impl Driver<'_> {
 /// there first). End time: `opts.t_end`, else `time.end`, else the motion
 /// law's default, else 1 s. Prints nothing but progress on stderr.
 pub fn run_case(case: &Case, case_dir: &Path, opts: &RunOptions) -> Result<RunReport, SolverError> {
+    run_case_on::<Simulation>(case, case_dir, opts)
+}
+
+/// [`run_case`] on the backend `B`.
+pub fn run_case_on<B: Backend>(
+    case: &Case,
+    case_dir: &Path,
+    opts: &RunOptions,
+) -> Result<RunReport, SolverError> {
     let scene = &case.meta.scene;
     let out = opts.out_dir.clone();
     let law = MotionLaw::from_scene(&scene.motion, &motion_dir(scene, case_dir))?;
@@ -431,14 +441,14 @@ pub fn run_case(case: &Case, case_dir: &Path, opts: &RunOptions) -> Result<RunRe
             )));
         }
         let (ck, mut state) = read_checkpoint(&out.join(CHECKPOINT))?;
-        let sim = Simulation::from_checkpoint(case, &ck)?;
+        let sim = B::resume(case, &ck)?;
         state.resumed += 1;
         let ts = TimeSeriesWriter::resume(&out.join(TIMESERIES), cols.clone(), state.rows)?;
         (sim, state, ts)
     } else {
         slosh_case::fsutil::write_atomic(&scene_path, scene_text.as_bytes())
             .map_err(|e| io_err(&scene_path, e))?;
-        let sim = Simulation::new(case)?;
+        let sim = B::start(case)?;
         let ts = TimeSeriesWriter::create(&out.join(TIMESERIES), cols.clone())?;
         (sim, DriverState::default(), ts)
     };
@@ -461,6 +471,7 @@ pub fn run_case(case: &Case, case_dir: &Path, opts: &RunOptions) -> Result<RunRe
         format: "slosh-run".into(),
         version: env!("CARGO_PKG_VERSION").into(),
         scene: scene.name.clone(),
+        backend: B::NAME.into(),
         status: RunStatus::Running,
         cause: "running".into(),
         failure: None,

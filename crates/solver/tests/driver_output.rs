@@ -295,6 +295,7 @@ fn run_report_json() {
         format: "slosh-run".into(),
         version: "0.1.0".into(),
         scene: "box".into(),
+        backend: "cpu".into(),
         status: RunStatus::Failed,
         cause: "density deviation 7.2 % > 5 %".into(),
         failure: Some(GuardTrip {

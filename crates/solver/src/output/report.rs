@@ -61,6 +61,9 @@ pub struct RunReport {
     pub version: String,
     /// Scene name.
     pub scene: String,
+    /// The backend that ran it (`cpu`, `gpu`).
+    #[serde(default)]
+    pub backend: String,
     /// Run state.
     pub status: RunStatus,
     /// One-line cause of the status.
