@@ -20,13 +20,18 @@ pub fn wendland(q: f64) -> f64 {
 
 /// `P(q) = (1/q^3) int_0^q t^2 W(t) dt` for `h = 1` (geometric Shepard
 /// factor, Calderon-Sanchez et al. 2019); `1 / (4 pi q^3)` for `q >= 2`.
-pub fn shepard_p(q: f64) -> f64 {
-    if q >= 2.0 {
-        return 1.0 / (4.0 * PI * q * q * q);
+/// In f64 for the references, f32 for the GPU's form.
+pub fn shepard_p<T: crate::walls::Real>(q: T) -> T {
+    let c = |v: f64| T::from(v).expect("a constant fits");
+    let pi = T::PI();
+    if q >= c(2.0) {
+        return T::one() / (c(4.0) * pi * q * q * q);
     }
     let q2 = q * q;
-    21.0 / (256.0 * PI)
-        * (q2 * q2 * q / 4.0 - 15.0 * q2 * q2 / 7.0 + 20.0 * q2 * q / 3.0 - 8.0 * q2 + 16.0 / 3.0)
+    c(21.0) / (c(256.0) * pi)
+        * (q2 * q2 * q / c(4.0) - c(15.0) * q2 * q2 / c(7.0) + c(20.0) * q2 * q / c(3.0)
+            - c(8.0) * q2
+            + c(16.0) / c(3.0))
 }
 
 /// The kernel at a given smoothing length, in the f32 the passes use.
@@ -147,6 +152,6 @@ mod tests {
             };
             assert!((s - pq).abs() < 1e-8, "q {q}: {s} vs {pq}");
         }
-        assert!((shepard_p(2.0 - 1e-12) - shepard_p(2.0)).abs() < 1e-9);
+        assert!((shepard_p(2.0f64 - 1e-12) - shepard_p(2.0f64)).abs() < 1e-9);
     }
 }

@@ -14,7 +14,6 @@ use crate::kernel::shepard_p;
 use crate::neighbours::{CellSort, Grid};
 use crate::types::SolverError;
 use slosh_case::BoundaryArrays;
-use std::f64::consts::PI;
 
 /// Boundary elements sorted by grid cell, structure of arrays.
 #[derive(Debug, Clone, Default)]
@@ -157,17 +156,22 @@ impl Walls {
     }
 }
 
-type V = [f64; 3];
+/// The float type of the Shepard functions: f64 for the references and
+/// the CPU geometry pass, f32 for the form a GPU shader computes.
+pub trait Real: num_traits::Float + num_traits::FloatConst + Send + Sync {}
+impl Real for f32 {}
+impl Real for f64 {}
+
 #[inline]
-fn sub(a: V, b: V) -> V {
+fn sub<T: Real>(a: [T; 3], b: [T; 3]) -> [T; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 #[inline]
-fn dot(a: V, b: V) -> f64 {
+fn dot<T: Real>(a: [T; 3], b: [T; 3]) -> T {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 #[inline]
-fn cross(a: V, b: V) -> V {
+fn cross<T: Real>(a: [T; 3], b: [T; 3]) -> [T; 3] {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
@@ -175,38 +179,42 @@ fn cross(a: V, b: V) -> V {
     ]
 }
 #[inline]
-fn norm(a: V) -> f64 {
+fn norm<T: Real>(a: [T; 3]) -> T {
     dot(a, a).sqrt()
+}
+#[inline]
+fn c<T: Real>(v: f64) -> T {
+    T::from(v).expect("a constant fits")
 }
 
 /// Solid angle of triangle `(a, b, c)` (corners relative to the viewpoint),
 /// positive when `(b - a) x (c - a)` points away from the viewpoint
 /// (Van Oosterom-Strackee, with atan2).
-pub fn triangle_solid_angle(a: V, b: V, c: V) -> f64 {
-    let (la, lb, lc) = (norm(a), norm(b), norm(c));
-    let num = dot(a, cross(b, c));
-    let den = la * lb * lc + dot(a, b) * lc + dot(a, c) * lb + dot(b, c) * la;
-    2.0 * num.atan2(den)
+pub fn triangle_solid_angle<T: Real>(a: [T; 3], b: [T; 3], cc: [T; 3]) -> T {
+    let (la, lb, lc) = (norm(a), norm(b), norm(cc));
+    let num = dot(a, cross(b, cc));
+    let den = la * lb * lc + dot(a, b) * lc + dot(a, cc) * lb + dot(b, cc) * la;
+    c::<T>(2.0) * num.atan2(den)
 }
 
 /// Solid angle of a square element (side `sqrt(area)`, edges along `t` and
 /// `n x t`) seen from `x`, positive when `n` points away from `x`.
-pub fn element_solid_angle(x: V, centroid: V, normal: V, tangent: V, area: f64) -> f64 {
+pub fn element_solid_angle<T: Real>(
+    x: [T; 3],
+    centroid: [T; 3],
+    normal: [T; 3],
+    tangent: [T; 3],
+    area: T,
+) -> T {
     // Make the tangent exactly orthogonal to the normal.
-    let t0 = sub(
-        tangent,
-        [
-            normal[0] * dot(tangent, normal),
-            normal[1] * dot(tangent, normal),
-            normal[2] * dot(tangent, normal),
-        ],
-    );
+    let tn = dot(tangent, normal);
+    let t0 = sub(tangent, [normal[0] * tn, normal[1] * tn, normal[2] * tn]);
     let lt = norm(t0);
     let e1 = [t0[0] / lt, t0[1] / lt, t0[2] / lt];
     let e2 = cross(normal, e1);
-    let a = 0.5 * area.sqrt();
+    let a = c::<T>(0.5) * area.sqrt();
     let r = sub(centroid, x);
-    let corner = |s1: f64, s2: f64| {
+    let corner = |s1: T, s2: T| {
         [
             r[0] + a * (s1 * e1[0] + s2 * e2[0]),
             r[1] + a * (s1 * e1[1] + s2 * e2[1]),
@@ -214,20 +222,28 @@ pub fn element_solid_angle(x: V, centroid: V, normal: V, tangent: V, area: f64) 
         ]
     };
     // Counter-clockwise about n: (e1, e2, n) is right-handed.
-    let c0 = corner(-1.0, -1.0);
-    let c1 = corner(1.0, -1.0);
-    let c2 = corner(1.0, 1.0);
-    let c3 = corner(-1.0, 1.0);
+    let (one, m) = (T::one(), -T::one());
+    let c0 = corner(m, m);
+    let c1 = corner(one, m);
+    let c2 = corner(one, one);
+    let c3 = corner(m, one);
     triangle_solid_angle(c0, c1, c2) + triangle_solid_angle(c0, c2, c3)
 }
 
 /// Contribution of one element to `gamma_i - 1`:
 /// `(r_b - r_i).n_b P(q)/h^3 s_b - Omega_ib / (4 pi)`.
-pub fn shepard_term(x: V, centroid: V, normal: V, tangent: V, area: f64, h: f64) -> f64 {
+pub fn shepard_term<T: Real>(
+    x: [T; 3],
+    centroid: [T; 3],
+    normal: [T; 3],
+    tangent: [T; 3],
+    area: T,
+    h: T,
+) -> T {
     let r = sub(centroid, x);
     let q = norm(r) / h;
     dot(r, normal) * shepard_p(q) / (h * h * h) * area
-        - element_solid_angle(x, centroid, normal, tangent, area) / (4.0 * PI)
+        - element_solid_angle(x, centroid, normal, tangent, area) / (c::<T>(4.0) * T::PI())
 }
 
 /// Distance, in element sides, beyond which [`shepard_term_fast`] treats an
@@ -241,40 +257,57 @@ pub const POINT_ELEMENT_SIDES: f64 = 4.0;
 /// the geometry pass uses it every step, since the two atan2 of the exact
 /// solid angle made that pass a fifth of the step.
 #[inline]
-pub fn shepard_term_fast(x: V, centroid: V, normal: V, tangent: V, area: f64, h: f64) -> f64 {
+pub fn shepard_term_fast<T: Real>(
+    x: [T; 3],
+    centroid: [T; 3],
+    normal: [T; 3],
+    tangent: [T; 3],
+    area: T,
+    h: T,
+) -> T {
     let r = sub(centroid, x);
     let r2 = dot(r, r);
-    if r2 > POINT_ELEMENT_SIDES * POINT_ELEMENT_SIDES * area {
+    let sides: T = c(POINT_ELEMENT_SIDES);
+    if r2 > sides * sides * area {
         let rl = r2.sqrt();
-        dot(r, normal) * area * (shepard_p(rl / h) / (h * h * h) - 1.0 / (4.0 * PI * r2 * rl))
+        dot(r, normal)
+            * area
+            * (shepard_p(rl / h) / (h * h * h) - T::one() / (c::<T>(4.0) * T::PI() * r2 * rl))
     } else {
         shepard_term(x, centroid, normal, tangent, area, h)
     }
 }
 
 /// [`shepard_gamma`] with [`shepard_term_fast`].
-pub fn shepard_gamma_fast<'a>(
-    x: V,
-    elements: impl Iterator<Item = (V, V, V, f64)> + 'a,
-    h: f64,
-) -> f64 {
-    1.0 + elements
-        .map(|(c, n, t, s)| shepard_term_fast(x, c, n, t, s, h))
-        .sum::<f64>()
+pub fn shepard_gamma_fast<'a, T: Real + 'a>(
+    x: [T; 3],
+    elements: impl Iterator<Item = ([T; 3], [T; 3], [T; 3], T)> + 'a,
+    h: T,
+) -> T {
+    T::one()
+        + elements.fold(T::zero(), |g, (cc, n, t, s)| {
+            g + shepard_term_fast(x, cc, n, t, s, h)
+        })
 }
 
 /// Geometric Shepard factor at `x` from a list of elements (all of them;
 /// elements beyond `2h` contribute nothing in the continuum limit and can
 /// be left out).
-pub fn shepard_gamma<'a>(x: V, elements: impl Iterator<Item = (V, V, V, f64)> + 'a, h: f64) -> f64 {
-    1.0 + elements
-        .map(|(c, n, t, s)| shepard_term(x, c, n, t, s, h))
-        .sum::<f64>()
+pub fn shepard_gamma<'a, T: Real + 'a>(
+    x: [T; 3],
+    elements: impl Iterator<Item = ([T; 3], [T; 3], [T; 3], T)> + 'a,
+    h: T,
+) -> T {
+    T::one()
+        + elements.fold(T::zero(), |g, (cc, n, t, s)| {
+            g + shepard_term(x, cc, n, t, s, h)
+        })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
 
     #[test]
     fn closed_cube_gives_four_pi() {

@@ -349,3 +349,59 @@ fn one_point_elements_of_dr_squared_keep_the_wall_sum() {
         }
     }
 }
+
+#[test]
+fn the_f32_form_agrees_with_f64_on_the_references() {
+    // The GPU computes the geometry pass in f32. On the box's wall, edge
+    // and corner and at the flat-wall distances, with the elements within
+    // 2h that a pass sums, the f32 Shepard factor (fast form) agrees with
+    // the f64 one to 2e-6 (measured: at most 4e-7): some fifty terms of
+    // up to 0.1 each, each to a few f32 ulps (1e-7 relative), against the
+    // 1e-3 the references are held to.
+    let f32v = |v: [f64; 3]| [v[0] as f32, v[1] as f32, v[2] as f32];
+    let check = |x: [f64; 3], els: &[E], h: f64, what: &str| {
+        let near: Vec<E> = els
+            .iter()
+            .copied()
+            .filter(|e| {
+                let d = [e.0[0] - x[0], e.0[1] - x[1], e.0[2] - x[2]];
+                (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() < 2.0 * h
+            })
+            .collect();
+        let g64 = shepard_gamma_fast(x, near.iter().copied(), h);
+        let g32 = shepard_gamma_fast(
+            f32v(x),
+            near.iter()
+                .map(|e| (f32v(e.0), f32v(e.1), f32v(e.2), e.3 as f32)),
+            h as f32,
+        );
+        let err = (g32 as f64 - g64).abs();
+        eprintln!("{what}: gamma f64 {g64:.7}, f32 {g32:.7}, difference {err:.1e}");
+        assert!(err < 2e-6, "{what}: f32 {g32} against f64 {g64}");
+        assert!(near.len() > 20, "{what}: {} elements in reach", near.len());
+    };
+    let (h, dr) = (0.04, 0.02);
+    let els = unit_box(dr);
+    let c = 0.51;
+    for (x, what) in [
+        ([c, c, 0.25 * dr], "wall"),
+        ([c, 0.3 * dr, 0.6 * dr], "edge"),
+        ([0.5 * dr, 0.4 * dr, 0.45 * dr], "corner"),
+        ([c, c, 1.5 * dr], "near wall"),
+    ] {
+        check(x, &els, h, what);
+    }
+    let h = 1.0;
+    let plate = plane(
+        [0.0; 3],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, -1.0],
+        [-3.0, -3.0],
+        [3.0, 3.0],
+        h / 2.0,
+    );
+    for d in [0.25, 0.5, 1.0, 1.5] {
+        check([0.1, 0.2, d * h], &plate, h, &format!("flat wall at {d} h"));
+    }
+}
