@@ -53,6 +53,8 @@ pub struct Params {
     pub freeze_positions: bool,
     /// Energy audit on (per-term work in the time series).
     pub energy_audit: bool,
+    /// The scene has probes.
+    pub probes: bool,
     /// Largest `|rho - rho0| / rho0`.
     pub max_density_deviation: f64,
     /// Smallest time step (s).
@@ -153,6 +155,7 @@ impl Params {
             penetration_guard: ph.penetration_guard,
             freeze_positions: ph.freeze_positions,
             energy_audit: s.output.energy_audit,
+            probes: !s.probes.is_empty(),
             max_density_deviation: positive(
                 "scene.guards.max_density_deviation",
                 s.guards.max_density_deviation,

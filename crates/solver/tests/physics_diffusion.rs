@@ -25,7 +25,7 @@ fn largest_rate(diffusion: &str, theta_deg: f64) -> f64 {
     } else {
         tilted_frame(theta)(0.0)
     };
-    let rate = sim.density_rate(&frame);
+    let rate = sim.density_rate(&frame).unwrap();
     let scale = p.delta * p.rho0 * 9.81 / p.c0;
     rate.iter().map(|r| (*r as f64).abs()).fold(0.0, f64::max) / scale
 }

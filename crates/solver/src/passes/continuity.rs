@@ -56,8 +56,12 @@ pub struct Consts {
     pub hydrostatic_scale: f32,
     /// Diffusive term: one of the `DIFFUSION_*` codes.
     pub diffusion: u32,
-    /// 1: consistent-shifting transport terms (needs the shifting velocity).
+    /// 1: consistent-shifting transport terms (reads the shifting velocity).
     pub shifting: u32,
+    /// 1: write each term's rate (the energy audit).
+    pub audit: u32,
+    /// Padding to 16 bytes.
+    pub pad: [u32; 3],
 }
 
 impl Consts {
@@ -74,6 +78,8 @@ impl Consts {
             hydrostatic_scale: (p.rho0 / (p.c0 * p.c0)) as f32,
             diffusion,
             shifting: p.shifting as u32,
+            audit: p.energy_audit as u32,
+            pad: [0; 3],
         }
     }
 }
@@ -162,7 +168,7 @@ pub fn run(
     drho: &mut [f32],
     audit: &mut [RateTerms],
 ) {
-    if audit.is_empty() {
+    if c.audit == 0 {
         drho.par_iter_mut()
             .enumerate()
             .for_each(|(i, d)| *d = particle(env, c, f, inp, fr, i, None));

@@ -6,14 +6,39 @@
 //! (points out of the fluid: lambda falls towards the surface).
 
 use super::{Env, FluidView, Sym, V3};
+use crate::params::Params;
 use rayon::prelude::*;
+
+/// Constants of the pass.
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+#[repr(C)]
+pub struct Consts {
+    /// 1: free-surface flags (reads `lambda`, the candidate normals and the
+    /// wall sums).
+    pub free_surface: u32,
+    /// 1: unit surface normals (with `free_surface`).
+    pub normals: u32,
+    /// Padding to 16 bytes.
+    pub pad: [u32; 2],
+}
+
+impl Consts {
+    /// From the resolved parameters.
+    pub fn new(p: &Params) -> Consts {
+        Consts {
+            free_surface: p.free_surface as u32,
+            normals: (p.free_surface && p.normals) as u32,
+            pad: [0; 2],
+        }
+    }
+}
 
 /// `lambda` at or below which a particle is on the free surface.
 pub const LAMBDA_SURFACE: f32 = 0.2;
 /// `lambda` above which a particle is interior.
 pub const LAMBDA_INTERIOR: f32 = 0.75;
 
-/// Free-surface inputs.
+/// Free-surface inputs (read only with [`Consts::free_surface`]).
 #[derive(Clone, Copy)]
 pub struct SurfaceIn<'a> {
     /// `lambda` of each particle.
@@ -39,12 +64,13 @@ pub struct GradOut {
 #[inline]
 pub fn particle(
     env: &Env,
+    c: &Consts,
     f: &FluidView,
     l: &[Sym],
     i: usize,
-    want_g: bool,
-    fs: Option<&SurfaceIn>,
+    sf: &SurfaceIn,
 ) -> GradOut {
+    let fs = (c.free_surface != 0).then_some(sf);
     let xi = f.pos[i];
     let rhoi = f.rho[i];
     let h = env.k.h;
@@ -64,9 +90,7 @@ pub fn particle(
     super::for_fluid_neighbours(env, f, i, |j, r, r2| {
         let v = f.mass[j] / (env.rho0 + f.rho[j]);
         let fv = env.k.f(r2.sqrt()) * v;
-        if want_g {
-            super::axpy(&mut gsum, (f.rho[j] - rhoi) * fv, r);
-        }
+        super::axpy(&mut gsum, (f.rho[j] - rhoi) * fv, r);
         if let Some(sf) = fs {
             super::axpy(&mut lsum, -(sf.lambda[j] - lam_i) * fv, r);
             if candidate && !occupied {
@@ -83,9 +107,7 @@ pub fn particle(
     });
     let li = &l[i];
     let mut out = GradOut::default();
-    if want_g {
-        out.grad_rho = super::sym_mul(li, gsum);
-    }
+    out.grad_rho = super::sym_mul(li, gsum);
     if fs.is_some() {
         // Interior above 0.75, free surface at or below 0.2; candidates in
         // between are interior when the umbrella region holds a neighbour
@@ -118,27 +140,25 @@ pub fn particle(
     out
 }
 
-/// All particles. `grad_rho` empty: not computed; `free_surface`/`normal`
-/// empty: not computed.
+/// All particles: `G` always, the flags and the normals as
+/// [`Consts`] says.
 pub fn run(
     env: &Env,
+    c: &Consts,
     f: &FluidView,
     l: &[Sym],
-    fs: Option<SurfaceIn>,
+    sf: &SurfaceIn,
     grad_rho: &mut [V3],
     free_surface: &mut [u32],
     normal: &mut [V3],
 ) {
-    let n = f.pos.len();
-    let want_g = grad_rho.len() == n;
-    let fs_ref = fs.as_ref();
-    let one = |i: usize| particle(env, f, l, i, want_g, fs_ref);
-    match (want_g, fs.is_some(), normal.len() == n) {
-        (true, false, _) => grad_rho
+    let one = |i: usize| particle(env, c, f, l, i, sf);
+    match (c.free_surface != 0, c.normals != 0) {
+        (false, _) => grad_rho
             .par_iter_mut()
             .enumerate()
             .for_each(|(i, g)| *g = one(i).grad_rho),
-        (true, true, true) => (grad_rho, free_surface, normal)
+        (true, true) => (grad_rho, free_surface, normal)
             .into_par_iter()
             .enumerate()
             .for_each(|(i, (g, s, nn))| {
@@ -147,7 +167,7 @@ pub fn run(
                 *s = o.free_surface;
                 *nn = o.normal;
             }),
-        (true, true, false) => (grad_rho, free_surface)
+        (true, false) => (grad_rho, free_surface)
             .into_par_iter()
             .enumerate()
             .for_each(|(i, (g, s))| {
@@ -155,20 +175,5 @@ pub fn run(
                 *g = o.grad_rho;
                 *s = o.free_surface;
             }),
-        (false, true, true) => {
-            (free_surface, normal)
-                .into_par_iter()
-                .enumerate()
-                .for_each(|(i, (s, nn))| {
-                    let o = one(i);
-                    *s = o.free_surface;
-                    *nn = o.normal;
-                })
-        }
-        (false, true, false) => free_surface
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(i, s)| *s = one(i).free_surface),
-        (false, false, _) => {}
     }
 }

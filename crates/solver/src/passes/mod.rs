@@ -11,10 +11,13 @@
 pub mod continuity;
 pub mod geometry;
 pub mod gradients;
+pub mod integrate;
+pub mod kick;
 pub mod loads;
 pub mod momentum;
 pub mod renorm;
 pub mod shifting;
+pub mod time_step;
 
 use crate::kernel::Kernel;
 use crate::neighbours::Grid;

@@ -56,12 +56,20 @@ use slosh_case::scene::WallSlip;
 pub struct Consts {
     /// `mu K`.
     pub mu_k: f32,
-    /// `mu` of the no-slip wall shear (0 with free-slip walls).
+    /// `mu` of the no-slip wall shear.
     pub mu_wall: f32,
-    /// Surface tension coefficient (0: off).
+    /// Surface tension coefficient.
     pub sigma: f32,
-    /// 1: consistent-shifting transport terms (needs the shifting velocity).
+    /// 1: consistent-shifting transport terms (reads the shifting velocity).
     pub shifting: u32,
+    /// 1: no-slip walls (reads the elements).
+    pub no_slip: u32,
+    /// 1: surface tension (reads the normals and `L`).
+    pub surface_tension: u32,
+    /// 1: write each term's acceleration (the energy audit).
+    pub audit: u32,
+    /// Padding to 16 bytes.
+    pub pad: u32,
 }
 
 impl Consts {
@@ -69,13 +77,13 @@ impl Consts {
     pub fn new(p: &Params) -> Consts {
         Consts {
             mu_k: (p.mu * VISCOUS_K) as f32,
-            mu_wall: if p.wall == WallSlip::NoSlip {
-                p.mu as f32
-            } else {
-                0.0
-            },
+            mu_wall: p.mu as f32,
             sigma: p.sigma as f32,
             shifting: p.shifting as u32,
+            no_slip: (p.wall == WallSlip::NoSlip) as u32,
+            surface_tension: (p.sigma > 0.0) as u32,
+            audit: p.energy_audit as u32,
+            pad: 0,
         }
     }
 }
@@ -93,7 +101,7 @@ pub struct Inputs<'a> {
     pub shift: &'a [V3],
     /// Unit surface normals (surface tension only).
     pub normal: &'a [V3],
-    /// Renormalisation matrices `L` (surface tension only).
+    /// Renormalisation matrices `L` (surface tension and consistent shifting).
     pub l: &'a [Sym],
 }
 
@@ -145,7 +153,7 @@ pub fn particle(
     let ui = f.vel[i];
     let rho_i = env.rho0 + f.rho[i];
     let p_i = env.pressure(f.rho[i]);
-    let st = c.sigma > 0.0;
+    let st = c.surface_tension != 0;
     let shifting = c.shifting != 0;
     let dui = if shifting { inp.shift[i] } else { [0.0; 3] };
     let ni = if st { inp.normal[i] } else { [0.0; 3] };
@@ -185,7 +193,7 @@ pub fn particle(
     let ew = inp.wall_gradient[i];
     let accw = super::scale(2.0 * p_i, ew);
     let mut shear = [0f32; 3];
-    if c.mu_wall > 0.0 {
+    if c.no_slip != 0 {
         let w = env.walls;
         super::for_wall_neighbours(env, xi, f.cell[i], |b, r, r2| {
             let ws = env.k.w(r2.sqrt()) * w.area[b];
@@ -249,7 +257,7 @@ pub fn run(env: &Env, c: &Consts, f: &FluidView, inp: &Inputs, fr: &FrameAcc, ou
         neighbours,
         audit,
     } = out;
-    if audit.is_empty() {
+    if c.audit == 0 {
         (acc, neighbours)
             .into_par_iter()
             .enumerate()

@@ -7,13 +7,36 @@
 //! with `L~` the inverse of the wall-completed matrix.
 
 use super::{sym_inverse_or_identity, sym_min_eigenvalue, Env, FluidView, Sym, V3};
+use crate::params::Params;
 use rayon::prelude::*;
+
+/// Constants of the pass.
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+#[repr(C)]
+pub struct Consts {
+    /// 1: `lambda` and the candidate normals (free-surface detection;
+    /// reads the wall parts).
+    pub free_surface: u32,
+    /// Padding to 16 bytes.
+    pub pad: [u32; 3],
+}
+
+impl Consts {
+    /// From the resolved parameters.
+    pub fn new(p: &Params) -> Consts {
+        Consts {
+            free_surface: p.free_surface as u32,
+            pad: [0; 3],
+        }
+    }
+}
 
 /// Smallest `det B / (tr B / 3)^3` for which `B` is inverted (1 for an
 /// isotropic `B`).
 pub const MIN_DET: f32 = 0.05;
 
-/// Inputs of the free-surface part, per particle.
+/// Inputs of the free-surface part, per particle (read only with
+/// [`Consts::free_surface`]).
 #[derive(Clone, Copy)]
 pub struct WallParts<'a> {
     /// Shepard factors.
@@ -37,7 +60,13 @@ pub struct RenormOut {
 
 /// One particle; returns also its fluid pair count.
 #[inline]
-pub fn particle(env: &Env, f: &FluidView, i: usize, wp: Option<&WallParts>) -> (RenormOut, u32) {
+pub fn particle(
+    env: &Env,
+    c: &Consts,
+    f: &FluidView,
+    i: usize,
+    wp: &WallParts,
+) -> (RenormOut, u32) {
     let mut b = [0f32; 6];
     let mut nu = [0f32; 3];
     let mut pairs = 0u32;
@@ -57,8 +86,9 @@ pub fn particle(env: &Env, f: &FluidView, i: usize, wp: Option<&WallParts>) -> (
     // threshold is relative to that scale.
     let t = (b[0] + b[1] + b[2]) / 3.0;
     let l = sym_inverse_or_identity(&b, MIN_DET * t * t * t);
-    let (lambda, cand) = match wp {
-        Some(w) => {
+    let (lambda, cand) = match c.free_surface != 0 {
+        true => {
+            let w = wp;
             let g = w.gamma[i];
             let m = w.wall_moment[i];
             let mut bc = [0f32; 6];
@@ -77,40 +107,42 @@ pub fn particle(env: &Env, f: &FluidView, i: usize, wp: Option<&WallParts>) -> (
             };
             (lambda, cand)
         }
-        None => (1.0, [0.0; 3]),
+        false => (1.0, [0.0; 3]),
     };
     (RenormOut { l, lambda, cand }, pairs)
 }
 
-/// All particles; returns the number of fluid pairs visited.
+/// All particles; returns the number of fluid pairs visited. `lambda` and
+/// `cand` are written with [`Consts::free_surface`] only.
 pub fn run(
     env: &Env,
+    c: &Consts,
     f: &FluidView,
-    wp: Option<WallParts>,
+    wp: &WallParts,
     l: &mut [Sym],
     lambda: &mut [f32],
     cand: &mut [V3],
 ) -> u64 {
-    match wp {
-        Some(w) => (l, lambda, cand)
+    if c.free_surface != 0 {
+        (l, lambda, cand)
             .into_par_iter()
             .enumerate()
-            .map(|(i, (l, la, c))| {
-                let (o, n) = particle(env, f, i, Some(&w));
+            .map(|(i, (l, la, cn))| {
+                let (o, n) = particle(env, c, f, i, wp);
                 *l = o.l;
                 *la = o.lambda;
-                *c = o.cand;
+                *cn = o.cand;
                 n as u64
             })
-            .sum(),
-        None => l
-            .par_iter_mut()
+            .sum()
+    } else {
+        l.par_iter_mut()
             .enumerate()
             .map(|(i, l)| {
-                let (o, n) = particle(env, f, i, None);
+                let (o, n) = particle(env, c, f, i, wp);
                 *l = o.l;
                 n as u64
             })
-            .sum(),
+            .sum()
     }
 }

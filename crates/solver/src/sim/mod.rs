@@ -1,22 +1,23 @@
-//! The simulation: state in cell-sorted structure-of-arrays order, the
-//! buffers the plan asks for, and one step of the scheme.
+//! The simulation: state in cell-sorted structure-of-arrays order in a
+//! [`Store`] keyed by [`Buffer`], and one step of the scheme, which runs the
+//! plan's passes in order ([`schedule`]).
 
-use crate::audit::{self, AccTerms, EnergyAudit, RateTerms};
-use crate::integrate;
 use crate::kernel::Kernel;
-use crate::neighbours::{permute, CellSort, Grid};
+use crate::neighbours::{CellSort, Grid};
 use crate::params::Params;
-use crate::passes::{self, Env, FluidView, FrameAcc, Sym, V3};
+use crate::passes::{Env, FluidView, FrameAcc, V3};
 use crate::plan::{Buffer, PassKind, Plan};
+use crate::store::{Data, Store};
 use crate::types::*;
 use crate::walls::Walls;
 use rayon::prelude::*;
-use slosh_case::scene::WallSlip;
 use slosh_case::Case;
 use std::time::Instant;
 
 mod ledger;
 mod outputs;
+pub mod schedule;
+use schedule::Ctx;
 
 /// Wall time spent in each pass since the start (s).
 #[derive(Debug, Clone, Copy, Default, serde::Serialize)]
@@ -33,7 +34,7 @@ pub struct PassTimes {
     pub momentum: f64,
     /// Continuity.
     pub continuity: f64,
-    /// Kick, drift and penetration guard.
+    /// Time step, kick (with the wall bounce) and drift.
     pub integrate: f64,
     /// Cell sort and permutation.
     pub sort: f64,
@@ -41,63 +42,17 @@ pub struct PassTimes {
     pub guards: f64,
 }
 
-/// Copy of the state before a step, restored when a guard trips.
-#[derive(Debug, Clone, Default)]
-struct Backup {
-    id: Vec<u32>,
-    pos: Vec<V3>,
-    vel: Vec<V3>,
-    rho: Vec<f32>,
-    mass: Vec<f32>,
-    counters: GuardCounters,
-}
-
 /// A running SPH simulation of one case (see method.md).
 pub struct Simulation {
-    params: Params,
+    ctx: Ctx,
     plan: Plan,
-    grid: Grid,
-    kernel: Kernel,
-    walls: Walls,
-    sort: CellSort,
-    // State, cell-sorted.
-    id: Vec<u32>,
-    pos: Vec<V3>,
-    vel: Vec<V3>,
-    rho: Vec<f32>,
-    mass: Vec<f32>,
-    // Rates of the last evaluation (used by the next predictor).
-    acc: Vec<V3>,
-    drho: Vec<f32>,
-    shift: Vec<V3>,
-    // Outputs of the evaluation.
-    neighbours: Vec<u32>,
-    gamma: Vec<f32>,
-    wall_gradient: Vec<V3>,
-    shift_wall: Vec<V3>,
-    wall_image: Vec<passes::Image>,
-    wall_moment: Vec<Sym>,
-    renorm: Vec<Sym>,
-    lambda: Vec<f32>,
-    cand: Vec<V3>,
-    free_surface: Vec<u32>,
-    normal: Vec<V3>,
-    grad_rho: Vec<V3>,
-    // Load of the wall bounce in the last step.
-    bounce_load: Loads,
+    store: Store,
+    // The state and the carried buffers at the start of the step, restored
+    // when a guard trips.
+    backup: Store,
+    backup_list: Vec<Buffer>,
+    backup_counters: GuardCounters,
     probes: Vec<crate::probes::Resolved>,
-    backup: Backup,
-    // Energy audit: per-particle term rates of the last evaluation and the
-    // cumulative work (empty and unused when the audit is off).
-    audit_acc: Vec<AccTerms>,
-    audit_rate: Vec<RateTerms>,
-    audit: EnergyAudit,
-    // Frozen positions: the accelerations of the first evaluation.
-    frozen_acc: Vec<V3>,
-    frozen_audit: Vec<AccTerms>,
-    scratch3: Vec<V3>,
-    scratch1: Vec<f32>,
-    scratch_u: Vec<u32>,
     t: f64,
     steps: u64,
     dt_last: f64,
@@ -106,15 +61,6 @@ pub struct Simulation {
     pairs_total: u64,
     last_frame: Option<FrameState>,
     fluid_passes: u64,
-    times: PassTimes,
-}
-
-fn alloc<T: Clone>(on: bool, n: usize, v: T) -> Vec<T> {
-    if on {
-        vec![v; n]
-    } else {
-        Vec::new()
-    }
 }
 
 impl Simulation {
@@ -177,47 +123,33 @@ impl Simulation {
         let walls = Walls::new(&case.boundary, &grid)?;
         let kernel = Kernel::new(params.h);
         let rho0 = params.rho0 as f32;
-        let fs = params.free_surface;
-        let sh = params.shifting;
         // Renormalisation, gradients and momentum always; shifting if on.
-        let fluid_passes = 3 + sh as u64;
+        let fluid_passes = 3 + params.shifting as u64;
+        let mut store = Store::allocate(&plan, n);
+        store.put(Buffer::Position, fl.position.clone());
+        if !fl.velocity.is_empty() {
+            store.put(Buffer::Velocity, fl.velocity.clone());
+        }
+        store.put::<f32>(
+            Buffer::Density,
+            fl.density.iter().map(|r| r - rho0).collect(),
+        );
+        store.put(Buffer::Mass, fl.mass.clone());
+        store.put::<u32>(Buffer::Id, (0..n as u32).collect());
+        store.set(Buffer::Cells, Data::Cells(CellSort::new(&grid, n)));
+        store.set(Buffer::Elements, Data::Elements(walls));
+        let backup_list = plan
+            .pass(PassKind::GridSort)
+            .map(|p| p.outputs.clone())
+            .unwrap_or_default();
         let mut sim = Simulation {
-            sort: CellSort::new(&grid, n),
-            id: (0..n as u32).collect(),
-            pos: fl.position.clone(),
-            vel: if fl.velocity.is_empty() {
-                vec![[0.0; 3]; n]
-            } else {
-                fl.velocity.clone()
-            },
-            rho: fl.density.iter().map(|r| r - rho0).collect(),
-            mass: fl.mass.clone(),
-            acc: vec![[0.0; 3]; n],
-            drho: vec![0.0; n],
-            shift: alloc(sh, n, [0.0; 3]),
-            neighbours: vec![0; n],
-            gamma: alloc(fs, n, 1.0),
-            wall_gradient: vec![[0.0; 3]; n],
-            shift_wall: alloc(sh, n, [0.0; 3]),
-            wall_image: vec![[0.0; 15]; n],
-            wall_moment: alloc(fs, n, [0.0; 6]),
-            renorm: vec![passes::SYM_I; n],
-            lambda: alloc(fs, n, 1.0),
-            cand: alloc(fs, n, [0.0; 3]),
-            free_surface: alloc(fs, n, 0),
-            normal: alloc(params.normals, n, [0.0; 3]),
-            grad_rho: vec![[0.0; 3]; n],
-            bounce_load: Loads::default(),
+            ctx: Ctx::new(params, grid, kernel),
+            plan,
+            backup: Store::new(),
+            backup_list,
+            backup_counters: GuardCounters::default(),
+            store,
             probes: Vec::new(),
-            backup: Backup::default(),
-            audit_acc: alloc(params.energy_audit, n, [[0.0; 3]; audit::N_ACC]),
-            audit_rate: alloc(params.energy_audit, n, [0.0; audit::N_RATE]),
-            audit: EnergyAudit::default(),
-            frozen_acc: Vec::new(),
-            frozen_audit: Vec::new(),
-            scratch3: Vec::with_capacity(n),
-            scratch1: Vec::with_capacity(n),
-            scratch_u: Vec::with_capacity(n),
             t: 0.0,
             steps: 0,
             dt_last: 0.0,
@@ -226,21 +158,12 @@ impl Simulation {
             pairs_total: 0,
             last_frame: None,
             fluid_passes,
-            times: PassTimes::default(),
-            params,
-            plan,
-            grid,
-            kernel,
-            walls,
         };
         sim.potential_ref = sim.potential_world(&FrameState::at_rest(0.0));
-        sim.probes = crate::probes::resolve(
-            &case.meta.scene.probes,
-            &sim.env(),
-            sim.params.tank_min,
-            sim.params.tank_max,
-        )?;
-        sim.sort_particles();
+        let p = &sim.ctx.params;
+        sim.probes =
+            crate::probes::resolve(&case.meta.scene.probes, &sim.env(), p.tank_min, p.tank_max)?;
+        sim.sort_particles()?;
         Ok(sim)
     }
 
@@ -248,7 +171,7 @@ impl Simulation {
     /// checkpoint carries `rates` and `density_excess`).
     pub fn from_checkpoint(case: &Case, ck: &Checkpoint) -> Result<Simulation, SolverError> {
         let mut sim = Simulation::new(case)?;
-        let n = sim.pos.len();
+        let n = sim.n_particles();
         let bad = |what: &str, len: usize| {
             SolverError::InvalidCase(format!(
                 "checkpoint: {what} has {len} rows, the case has {n} particles"
@@ -280,22 +203,26 @@ impl Simulation {
             }
             seen[i as usize] = true;
         }
-        let rho0 = sim.params.rho0 as f32;
-        sim.id = ck.id.clone();
-        sim.pos = ck.position.clone();
-        sim.vel = ck.velocity.clone();
-        sim.mass = ck.mass.clone();
-        sim.rho = if ck.density_excess.is_empty() {
-            ck.density.iter().map(|r| r - rho0).collect()
-        } else {
-            ck.density_excess.clone()
-        };
+        let rho0 = sim.ctx.params.rho0 as f32;
+        let st = &mut sim.store;
+        st.put(Buffer::Id, ck.id.clone());
+        st.put(Buffer::Position, ck.position.clone());
+        st.put(Buffer::Velocity, ck.velocity.clone());
+        st.put(Buffer::Mass, ck.mass.clone());
+        st.put::<f32>(
+            Buffer::Density,
+            if ck.density_excess.is_empty() {
+                ck.density.iter().map(|r| r - rho0).collect()
+            } else {
+                ck.density_excess.clone()
+            },
+        );
         sim.t = ck.t;
         sim.steps = ck.steps;
         sim.dt_last = ck.dt;
         sim.counters = ck.counters;
         sim.potential_ref = ck.potential_ref;
-        sim.sort_particles();
+        sim.sort_particles()?;
         Ok(sim)
     }
 
@@ -306,7 +233,7 @@ impl Simulation {
 
     /// The resolved parameters.
     pub fn params(&self) -> &Params {
-        &self.params
+        &self.ctx.params
     }
 
     /// Physical time (s).
@@ -326,22 +253,25 @@ impl Simulation {
 
     /// Number of fluid particles.
     pub fn n_particles(&self) -> usize {
-        self.pos.len()
+        self.pos().len()
     }
 
     /// Number of boundary elements.
     pub fn n_elements(&self) -> usize {
-        self.walls.len()
+        self.walls().len()
     }
 
     /// Wall time spent in each pass so far.
     pub fn pass_times(&self) -> PassTimes {
-        self.times
+        self.ctx.times
     }
 
     /// Fluid-fluid pairs one fluid pass visits per step, at the last step.
     pub fn pairs_per_pass(&self) -> u64 {
-        self.neighbours.iter().map(|&n| n as u64).sum()
+        self.u32s(Buffer::NeighbourCount)
+            .iter()
+            .map(|&n| n as u64)
+            .sum()
     }
 
     /// Guard counters.
@@ -354,248 +284,136 @@ impl Simulation {
         self.pairs_total
     }
 
-    /// Buffers actually allocated: (plan name, items, f32/u32 components).
+    /// Buffers actually allocated: (plan name, items, 4-byte words per item).
     pub fn buffers(&self) -> Vec<(Buffer, usize, usize)> {
-        let mut v = vec![
-            (Buffer::Position, self.pos.len(), 3),
-            (Buffer::Velocity, self.vel.len(), 3),
-            (Buffer::Density, self.rho.len(), 1),
-            (Buffer::Mass, self.mass.len(), 1),
-            (Buffer::Id, self.id.len(), 1),
-            (Buffer::Elements, self.walls.len(), 11),
-            (Buffer::Cells, self.sort.cell.len(), 1),
-            (Buffer::Gamma, self.gamma.len(), 1),
-            (Buffer::WallGradient, self.wall_gradient.len(), 3),
-            (Buffer::ShiftWall, self.shift_wall.len(), 3),
-            (Buffer::WallImage, self.wall_image.len(), 15),
-            (Buffer::WallMoment, self.wall_moment.len(), 6),
-            (Buffer::Renormalisation, self.renorm.len(), 6),
-            (Buffer::Lambda, self.lambda.len(), 1),
-            (Buffer::CandidateNormal, self.cand.len(), 3),
-            (Buffer::FreeSurface, self.free_surface.len(), 1),
-            (Buffer::Normal, self.normal.len(), 3),
-            (Buffer::DensityGradient, self.grad_rho.len(), 3),
-            (Buffer::Acceleration, self.acc.len(), 3),
-            (Buffer::DensityRate, self.drho.len(), 1),
-            (Buffer::Shifting, self.shift.len(), 3),
-            (Buffer::NeighbourCount, self.neighbours.len(), 1),
-        ];
-        v.retain(|b| b.1 > 0);
-        v
+        self.store
+            .held()
+            .into_iter()
+            .filter_map(|b| {
+                let n = self.store.data(b).ok()?.len();
+                (n > 0).then(|| (b, n, b.components()))
+            })
+            .collect()
     }
 
-    fn sort_particles(&mut self) {
-        self.sort.sort(&self.grid, &self.pos);
-        let p = &self.sort.perm;
-        permute(&mut self.pos, &mut self.scratch3, p);
-        permute(&mut self.vel, &mut self.scratch3, p);
-        permute(&mut self.shift, &mut self.scratch3, p);
-        permute(&mut self.rho, &mut self.scratch1, p);
-        permute(&mut self.mass, &mut self.scratch1, p);
-        permute(&mut self.id, &mut self.scratch_u, p);
-        permute(&mut self.neighbours, &mut self.scratch_u, p);
-        permute(&mut self.free_surface, &mut self.scratch_u, p);
-        permute(&mut self.normal, &mut self.scratch3, p);
+    /// The store of buffers (read-only; for tests and backends' checks).
+    pub fn store(&self) -> &Store {
+        &self.store
     }
 
-    fn env(&self) -> Env<'_> {
-        env_of(&self.grid, self.kernel, &self.walls, &self.params)
+    /// Run the pass `kind` of the plan on `store` (a store the caller
+    /// built, e.g. one that holds only the pass's declared buffers), with
+    /// this simulation's constants and frame. The simulation's own state
+    /// does not change.
+    pub fn run_pass_on(&mut self, kind: PassKind, store: &mut Store) -> Result<(), SolverError> {
+        let spec = self
+            .plan
+            .pass(kind)
+            .cloned()
+            .ok_or_else(|| SolverError::Plan(format!("the plan has no {kind:?} pass")))?;
+        let tally = self.ctx.tally;
+        let r = self.ctx.execute(&spec, store);
+        self.ctx.tally = tally;
+        r
     }
 
-    /// Evaluate the accelerations (and the shifting velocities) at the
-    /// current (sorted) state. Returns the fluid pairs visited.
-    fn evaluate(&mut self, frame: &FrameState) -> u64 {
-        let p = &self.params;
-        let fr = FrameAcc::new(frame, p.gravity, p.pivot);
-        let env = env_of(&self.grid, self.kernel, &self.walls, p);
-        let view = view_of(&self.pos, &self.vel, &self.rho, &self.mass, &self.sort);
-        let fs = p.free_surface;
-        let t0 = Instant::now();
-        passes::geometry::run(
-            &env,
-            &passes::geometry::Consts::new(p, &self.kernel),
-            &view,
-            &fr,
-            passes::geometry::Outputs {
-                wall_gradient: &mut self.wall_gradient,
-                shift_wall: &mut self.shift_wall,
-                wall_image: &mut self.wall_image,
-                gamma: &mut self.gamma,
-                wall_moment: &mut self.wall_moment,
-            },
-        );
-        let t1 = Instant::now();
-        self.times.geometry += (t1 - t0).as_secs_f64();
-        let wp = fs.then(|| passes::renorm::WallParts {
-            gamma: &self.gamma,
-            wall_gradient: &self.wall_gradient,
-            wall_moment: &self.wall_moment,
-        });
-        passes::renorm::run(
-            &env,
-            &view,
-            wp,
-            &mut self.renorm,
-            &mut self.lambda,
-            &mut self.cand,
-        );
-        let t3 = Instant::now();
-        self.times.renormalisation += (t3 - t1).as_secs_f64();
-        let si = fs.then(|| passes::gradients::SurfaceIn {
-            lambda: &self.lambda,
-            cand: &self.cand,
-            wall_gradient: &self.wall_gradient,
-        });
-        passes::gradients::run(
-            &env,
-            &view,
-            &self.renorm,
-            si,
-            &mut self.grad_rho,
-            &mut self.free_surface,
-            &mut self.normal,
-        );
-        let t4 = Instant::now();
-        self.times.gradients += (t4 - t3).as_secs_f64();
-        if p.shifting {
-            let inp = passes::shifting::Inputs {
-                shift_wall: &self.shift_wall,
-                free_surface: &self.free_surface,
-                normal: &self.normal,
-            };
-            let c = passes::shifting::Consts::new(p, &self.kernel);
-            self.counters.shifting_capped +=
-                passes::shifting::run(&env, &c, &view, &inp, &mut self.shift);
+    fn sort_particles(&mut self) -> Result<(), SolverError> {
+        if let Some(spec) = self.plan.pass(PassKind::GridSort) {
+            let spec = spec.clone();
+            self.ctx.grid_sort(&spec, &mut self.store)?;
         }
-        let t5 = Instant::now();
-        self.times.shifting += (t5 - t4).as_secs_f64();
-        let inputs = passes::momentum::Inputs {
-            wall_gradient: &self.wall_gradient,
-            wall_image: &self.wall_image,
-            grad_rho: &self.grad_rho,
-            shift: &self.shift,
-            normal: &self.normal,
-            l: &self.renorm,
-        };
-        let pairs = passes::momentum::run(
-            &env,
-            &passes::momentum::Consts::new(p),
-            &view,
-            &inputs,
-            &fr,
-            passes::momentum::Outputs {
-                acc: &mut self.acc,
-                neighbours: &mut self.neighbours,
-                audit: &mut self.audit_acc,
-            },
-        );
-        self.times.momentum += t5.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    pub(super) fn env(&self) -> Env<'_> {
+        self.ctx.env(Some(self.walls()))
+    }
+
+    pub(super) fn walls(&self) -> &Walls {
+        self.store.walls().expect("the store holds the elements")
+    }
+
+    pub(super) fn pos(&self) -> &[V3] {
+        self.v3s(Buffer::Position)
+    }
+
+    /// A per-particle buffer of 3-vectors (empty when not planned).
+    pub(super) fn v3s(&self, b: Buffer) -> &[V3] {
+        self.store.get(b).unwrap_or(&[])
+    }
+
+    /// A per-particle buffer of f32 (empty when not planned).
+    pub(super) fn f32s(&self, b: Buffer) -> &[f32] {
+        self.store.get(b).unwrap_or(&[])
+    }
+
+    /// A per-particle buffer of u32 (empty when not planned).
+    pub(super) fn u32s(&self, b: Buffer) -> &[u32] {
+        self.store.get(b).unwrap_or(&[])
+    }
+
+    /// Run the evaluation passes (the rates at the current state), and
+    /// continuity with `continuity`, without advancing.
+    fn evaluate(&mut self, frame: &FrameState, continuity: bool) -> Result<(), SolverError> {
+        let p = &self.ctx.params;
+        self.ctx.frame = FrameAcc::new(frame, p.gravity, p.pivot);
         self.last_frame = Some(*frame);
-        pairs * self.fluid_passes
+        for spec in &self.plan.passes {
+            use PassKind as K;
+            let on = match spec.kind {
+                K::Geometry | K::Renormalisation | K::Gradients | K::Shifting | K::Momentum => true,
+                K::Continuity => continuity,
+                _ => false,
+            };
+            if on {
+                self.ctx.execute(spec, &mut self.store)?;
+            }
+        }
+        Ok(())
     }
 
-    /// Continuity pass at the current positions and velocities into `drho`.
-    fn continuity(&mut self) {
-        let p = &self.params;
-        let env = env_of(&self.grid, self.kernel, &self.walls, p);
-        let view = view_of(&self.pos, &self.vel, &self.rho, &self.mass, &self.sort);
-        let inp = passes::continuity::Inputs {
-            wall_gradient: &self.wall_gradient,
-            grad_rho: &self.grad_rho,
-            shift: &self.shift,
-        };
-        let fr = self.last_frame_acc();
-        passes::continuity::run(
-            &env,
-            &passes::continuity::Consts::new(p),
-            &view,
-            &inp,
-            &fr,
-            &mut self.drho,
-            &mut self.audit_rate,
-        );
-    }
-
-    /// Advance one time step (see [`integrate`]); `frame(t)` gives the tank
-    /// kinematics. On a guard trip the state is left at the last good step.
+    /// Advance one time step: the plan's passes in order (see
+    /// [`crate::passes::integrate`]); `frame(t)` gives the tank kinematics.
+    /// On a guard trip the state is left at the last good step.
     pub fn step(&mut self, frame: &dyn Fn(f64) -> FrameState) -> Result<StepInfo, SolverError> {
-        let pairs_pass = self.evaluate(&frame(self.t));
-        if self.params.freeze_positions {
-            self.subtract_frozen_reference();
-        }
-        let pairs = pairs_pass + pairs_pass / self.fluid_passes;
-        let u_max = integrate::max_norm(&self.vel);
-        let a_max = integrate::max_norm(&self.acc);
-        let dt = integrate::time_step(&self.params, u_max, a_max);
-        if !(dt.is_finite() && dt >= self.params.min_dt) {
-            return Err(self.trip(
-                "dt_collapse",
-                format!(
-                    "time step {dt:.3e} s below the floor {:.3e} s",
-                    self.params.min_dt
-                ),
-                None,
-            ));
-        }
+        let f = frame(self.t);
+        let p = &self.ctx.params;
+        self.ctx.frame = FrameAcc::new(&f, p.gravity, p.pivot);
+        self.last_frame = Some(f);
         let t0 = Instant::now();
-        self.save_backup();
-        let t1 = Instant::now();
-        self.times.guards += (t1 - t0).as_secs_f64();
-        if self.params.energy_audit {
-            self.audit_kick(dt);
+        self.backup.copy_from(&self.store, &self.backup_list)?;
+        self.backup_counters = self.counters;
+        self.ctx.times.guards += t0.elapsed().as_secs_f64();
+        let (pen0, cap0) = (self.ctx.tally.penetration, self.ctx.tally.shifting_capped);
+        for spec in &self.plan.passes {
+            if let Err(e) = self.ctx.execute(spec, &mut self.store) {
+                self.restore_backup();
+                return Err(match e {
+                    SolverError::Guard(g) => SolverError::Guard(GuardTrip {
+                        step: self.steps,
+                        t: self.t,
+                        ..g
+                    }),
+                    e => e,
+                });
+            }
         }
-        let b = integrate::kick_and_bounce(
-            &self.grid,
-            &self.walls,
-            self.params.penetration_guard,
-            dt,
-            self.params.dr as f32,
-            &self.pos,
-            &self.sort.cell,
-            &self.mass,
-            self.params.pivot,
-            &mut self.vel,
-            &mut self.acc,
-            &mut self.shift,
-        );
-        self.counters.penetration += b.fired;
-        self.audit.guard += b.work;
-        self.bounce_load = Loads {
-            force: b.force,
-            moment: b.moment,
-        };
-        let t2 = Instant::now();
-        self.continuity();
-        let t3 = Instant::now();
-        self.times.continuity += (t3 - t2).as_secs_f64();
-        if self.params.energy_audit {
-            self.audit_continuity(dt);
-            self.audit_shift_drift(dt);
-        }
-        integrate::drift(
-            dt,
-            &mut self.pos,
-            &mut self.rho,
-            &self.vel,
-            &self.shift,
-            &self.drho,
-            !self.params.freeze_positions,
-        );
-        let t4 = Instant::now();
-        self.times.integrate += (t4 - t3 + (t2 - t1)).as_secs_f64();
-        self.sort_particles();
-        let t5 = Instant::now();
-        self.times.sort += (t5 - t4).as_secs_f64();
+        self.counters.penetration += self.ctx.tally.penetration - pen0;
+        self.counters.shifting_capped += self.ctx.tally.shifting_capped - cap0;
+        let dt = self.store.get::<f64>(Buffer::StepSize)?[0];
+        let pairs = self.ctx.tally.pairs * (self.fluid_passes + 1);
         let t_new = self.t + dt;
+        let t1 = Instant::now();
         let tripped = self.check_guards();
-        self.times.guards += t5.elapsed().as_secs_f64();
+        self.ctx.times.guards += t1.elapsed().as_secs_f64();
         if let Some((guard, cause, worst)) = tripped {
+            let id = self.u32s(Buffer::Id);
             let trip = GuardTrip {
                 guard: guard.into(),
                 cause,
                 step: self.steps + 1,
                 t: t_new,
-                particle: worst.map(|k| (self.id[k] as usize, self.pos[k])),
+                particle: worst.map(|k| (id[k] as usize, self.pos()[k])),
             };
             self.restore_backup();
             return Err(SolverError::Guard(trip));
@@ -608,63 +426,44 @@ impl Simulation {
             dt,
             t: self.t,
             pairs,
-            u_max: integrate::max_norm(&self.vel),
+            u_max: crate::passes::time_step::max_norm(self.v3s(Buffer::Velocity)),
         })
-    }
-
-    fn trip(&self, guard: &str, cause: String, worst: Option<usize>) -> SolverError {
-        SolverError::Guard(GuardTrip {
-            guard: guard.into(),
-            cause,
-            step: self.steps,
-            t: self.t,
-            particle: worst.map(|k| (self.id[k] as usize, self.pos[k])),
-        })
-    }
-
-    fn save_backup(&mut self) {
-        let b = &mut self.backup;
-        b.id.clone_from(&self.id);
-        b.pos.clone_from(&self.pos);
-        b.vel.clone_from(&self.vel);
-        b.rho.clone_from(&self.rho);
-        b.mass.clone_from(&self.mass);
-        b.counters = self.counters;
     }
 
     fn restore_backup(&mut self) {
-        let b = &self.backup;
-        self.id.clone_from(&b.id);
-        self.pos.clone_from(&b.pos);
-        self.vel.clone_from(&b.vel);
-        self.rho.clone_from(&b.rho);
-        self.mass.clone_from(&b.mass);
-        self.counters = b.counters;
-        self.sort_particles();
+        self.store
+            .copy_from(&self.backup, &self.backup_list)
+            .expect("the backup holds what it saved");
+        self.counters = self.backup_counters;
     }
 
     /// First guard that trips at the current state: (name, cause, worst index).
     fn check_guards(&self) -> Option<(&'static str, String, Option<usize>)> {
-        let p = &self.params;
-        let n = self.pos.len();
+        let p = &self.ctx.params;
+        let pos = self.pos();
+        let vel = self.v3s(Buffer::Velocity);
+        let rho = self.f32s(Buffer::Density);
+        let id = self.u32s(Buffer::Id);
+        let neighbours = self.u32s(Buffer::NeighbourCount);
+        let n = pos.len();
         let bad = (0..n).into_par_iter().find_first(|&i| {
-            !(self.pos[i].iter().all(|c| c.is_finite())
-                && self.vel[i].iter().all(|c| c.is_finite())
-                && self.rho[i].is_finite())
+            !(pos[i].iter().all(|c| c.is_finite())
+                && vel[i].iter().all(|c| c.is_finite())
+                && rho[i].is_finite())
         });
         if let Some(i) = bad {
             return Some((
                 "non_finite",
                 format!(
                     "particle {} has a non-finite position, velocity or density",
-                    self.id[i]
+                    id[i]
                 ),
                 Some(i),
             ));
         }
         let pad = 2.0 * p.h;
         let out = |i: usize| -> f64 {
-            let x = self.pos[i];
+            let x = pos[i];
             (0..3)
                 .map(|k| (p.tank_min[k] - x[k] as f64).max(x[k] as f64 - p.tank_max[k]))
                 .fold(f64::MIN, f64::max)
@@ -678,14 +477,14 @@ impl Simulation {
                 "leak",
                 format!(
                     "particle {} is {wo:.4} m outside the tank box (limit 2h = {pad:.4} m)",
-                    self.id[wi]
+                    id[wi]
                 ),
                 Some(wi),
             ));
         }
         let (di, dv) = (0..n)
             .into_par_iter()
-            .map(|i| (i, (self.rho[i] as f64).abs()))
+            .map(|i| (i, (rho[i] as f64).abs()))
             .reduce(|| (0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
         let dev = dv / p.rho0;
         if dev > p.max_density_deviation {
@@ -701,7 +500,7 @@ impl Simulation {
         }
         let (ni, nv) = (0..n)
             .into_par_iter()
-            .map(|i| (i, self.neighbours[i]))
+            .map(|i| (i, neighbours[i]))
             .reduce(|| (0, 0), |a, b| if b.1 > a.1 { b } else { a });
         if nv as usize > p.max_neighbours {
             return Some((
@@ -712,36 +511,17 @@ impl Simulation {
         }
         None
     }
-}
 
-/// The passes' shared constants and geometry, from the fields they borrow
-/// (a free function, so that a caller can mutate other fields meanwhile).
-fn env_of<'a>(grid: &'a Grid, k: Kernel, walls: &'a Walls, p: &Params) -> Env<'a> {
-    Env {
-        grid,
-        k,
-        walls,
-        rho0: p.rho0 as f32,
-        c2: (p.c0 * p.c0) as f32,
-        p0: p.p0 as f32,
-        dr: p.dr as f32,
-    }
-}
-
-/// Read-only view of the cell-sorted fluid arrays.
-fn view_of<'a>(
-    pos: &'a [V3],
-    vel: &'a [V3],
-    rho: &'a [f32],
-    mass: &'a [f32],
-    sort: &'a CellSort,
-) -> FluidView<'a> {
-    FluidView {
-        pos,
-        vel,
-        rho,
-        mass,
-        cell: &sort.cell,
-        start: &sort.start,
+    /// Read-only view of the cell-sorted fluid state.
+    pub(super) fn view(&self) -> FluidView<'_> {
+        let cells = self.store.cells().expect("the store holds the cells");
+        FluidView {
+            pos: self.pos(),
+            vel: self.v3s(Buffer::Velocity),
+            rho: self.f32s(Buffer::Density),
+            mass: self.f32s(Buffer::Mass),
+            cell: &cells.cell,
+            start: &cells.start,
+        }
     }
 }
