@@ -106,8 +106,10 @@ pub fn particle(
         }
     });
     let li = &l[i];
-    let mut out = GradOut::default();
-    out.grad_rho = super::sym_mul(li, gsum);
+    let mut out = GradOut {
+        grad_rho: super::sym_mul(li, gsum),
+        ..Default::default()
+    };
     if fs.is_some() {
         // Interior above 0.75, free surface at or below 0.2; candidates in
         // between are interior when the umbrella region holds a neighbour
@@ -140,18 +142,24 @@ pub fn particle(
     out
 }
 
+/// Output buffers of the pass.
+pub struct Outputs<'a> {
+    /// `G`.
+    pub grad_rho: &'a mut [V3],
+    /// Free-surface flags (with [`Consts::free_surface`]).
+    pub free_surface: &'a mut [u32],
+    /// Unit normals (with [`Consts::normals`]).
+    pub normal: &'a mut [V3],
+}
+
 /// All particles: `G` always, the flags and the normals as
 /// [`Consts`] says.
-pub fn run(
-    env: &Env,
-    c: &Consts,
-    f: &FluidView,
-    l: &[Sym],
-    sf: &SurfaceIn,
-    grad_rho: &mut [V3],
-    free_surface: &mut [u32],
-    normal: &mut [V3],
-) {
+pub fn run(env: &Env, c: &Consts, f: &FluidView, l: &[Sym], sf: &SurfaceIn, out: Outputs) {
+    let Outputs {
+        grad_rho,
+        free_surface,
+        normal,
+    } = out;
     let one = |i: usize| particle(env, c, f, l, i, sf);
     match (c.free_surface != 0, c.normals != 0) {
         (false, _) => grad_rho

@@ -294,7 +294,12 @@ impl Ctx {
         let env = self.env(None);
         let l = s.get::<Sym>(B::Renormalisation)?;
         let f = view(s, false)?;
-        passes::gradients::run(&env, &c, &f, l, &sf, &mut g, &mut flags, &mut normal);
+        let out = passes::gradients::Outputs {
+            grad_rho: &mut g,
+            free_surface: &mut flags,
+            normal: &mut normal,
+        };
+        passes::gradients::run(&env, &c, &f, l, &sf, out);
         s.put(B::DensityGradient, g);
         put_if(s, fs, B::FreeSurface, flags);
         put_if(s, nm, B::Normal, normal);
