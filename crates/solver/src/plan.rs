@@ -566,3 +566,17 @@ impl Plan {
         self.buffers.iter().any(|s| s.buffer == b)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn all_lists_every_buffer_at_its_index() {
+        for (k, b) in Buffer::ALL.iter().enumerate() {
+            assert_eq!(*b as usize, k, "{b:?}");
+        }
+        // The last variant is the last of ALL: none is missing at the end.
+        assert_eq!(Buffer::RateTerms as usize + 1, Buffer::ALL.len());
+    }
+}

@@ -296,6 +296,17 @@ impl Simulation {
             .collect()
     }
 
+    /// The frame accelerations of the last evaluation (at rest before the
+    /// first step).
+    pub fn frame_acc(&self) -> FrameAcc {
+        self.ctx.frame
+    }
+
+    /// The neighbour grid.
+    pub fn grid(&self) -> &Grid {
+        &self.ctx.grid
+    }
+
     /// The store of buffers (read-only; for tests and backends' checks).
     pub fn store(&self) -> &Store {
         &self.store

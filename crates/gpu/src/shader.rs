@@ -1,0 +1,228 @@
+//! Shader sources: the shared WGSL modules, the bindings of a pass
+//! generated from the buffers its plan entry declares, and a small
+//! preprocessor for the switches.
+//!
+//! A pass's WGSL sees exactly its declared buffers: the composer writes one
+//! `var<storage>` per buffer (read-only for inputs, read-write for outputs)
+//! and typed accessors (`position_at(i)`, `acceleration_set(i, v)`), so a
+//! pass that reads an undeclared buffer does not compile. Switches are
+//! defines (`#if SHIFTING` ... `#else` ... `#endif`): a scene without
+//! shifting compiles no shifting code and binds no shifting buffer. WGSL's
+//! override constants cannot do that, since an identifier must exist even
+//! in a branch that is never taken. The preprocessor is hand-written
+//! (thirty lines) because the crates that offer one (naga_oil) pin other
+//! naga versions than wgpu 30's.
+
+use crate::GpuError;
+use slosh_solver::plan::Buffer;
+
+/// The shared helpers: kernel, small-matrix maths, the grid's neighbour
+/// ranges and the environment uniform.
+pub const COMMON: &str = include_str!("wgsl/common.wgsl");
+
+/// Element type of a bound array.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Elem {
+    /// `array<f32>`.
+    F32,
+    /// `array<u32>`.
+    U32,
+}
+
+/// One storage binding of a pass.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Binding {
+    /// WGSL name.
+    pub name: String,
+    /// Element type.
+    pub elem: Elem,
+    /// Components per item (accessors are generated for 3, 6 and 15).
+    pub comps: u32,
+    /// Written by the pass.
+    pub write: bool,
+}
+
+/// WGSL name of a buffer (its snake-case plan name).
+pub fn wgsl_name(b: Buffer) -> String {
+    let dbg = format!("{b:?}");
+    let mut s = String::new();
+    for (k, ch) in dbg.chars().enumerate() {
+        if ch.is_uppercase() && k > 0 {
+            s.push('_');
+        }
+        s.push(ch.to_ascii_lowercase());
+    }
+    s
+}
+
+/// The GPU arrays behind one plan buffer: `Cells` and `Elements` are two
+/// arrays each (the items and the cell starts).
+pub fn arrays_of(b: Buffer) -> Vec<(String, Elem, u32)> {
+    use Buffer as B;
+    match b {
+        B::Cells => vec![
+            ("cell".into(), Elem::U32, 1),
+            ("cell_start".into(), Elem::U32, 1),
+        ],
+        B::Elements => vec![
+            ("elements".into(), Elem::F32, crate::buffers::ELEMENT_WORDS),
+            ("element_start".into(), Elem::U32, 1),
+        ],
+        B::Id | B::FreeSurface | B::NeighbourCount => vec![(wgsl_name(b), Elem::U32, 1)],
+        _ => vec![(wgsl_name(b), Elem::F32, b.components() as u32)],
+    }
+}
+
+/// The bindings of a pass that reads `inputs` and writes `outputs`, in
+/// binding order (after the two uniforms).
+pub fn bindings(inputs: &[Buffer], outputs: &[Buffer]) -> Vec<Binding> {
+    let mut all: Vec<Buffer> = inputs.iter().chain(outputs).copied().collect();
+    all.sort_by_key(|b| *b as u32);
+    all.dedup();
+    let mut v = Vec::new();
+    for b in all {
+        let write = outputs.contains(&b);
+        for (name, elem, comps) in arrays_of(b) {
+            v.push(Binding {
+                name,
+                elem,
+                comps,
+                write,
+            });
+        }
+    }
+    v
+}
+
+/// WGSL declarations and accessors of the bindings.
+pub fn declarations(bindings: &[Binding], consts: &str) -> String {
+    let mut s = String::new();
+    s.push_str("@group(0) @binding(0) var<uniform> env: Env;\n");
+    s.push_str(consts);
+    s.push_str("\n@group(0) @binding(1) var<uniform> c: Consts;\n");
+    for (k, b) in bindings.iter().enumerate() {
+        let access = if b.write { "read_write" } else { "read" };
+        let ty = match b.elem {
+            Elem::F32 => "f32",
+            Elem::U32 => "u32",
+        };
+        s.push_str(&format!(
+            "@group(0) @binding({}) var<storage, {access}> {}: array<{ty}>;\n",
+            k + 2,
+            b.name
+        ));
+        let n = &b.name;
+        match (b.elem, b.comps) {
+            (Elem::F32, 3) => {
+                s.push_str(&format!(
+                    "fn {n}_at(i: u32) -> vec3<f32> {{ let b = 3u * i; return vec3<f32>({n}[b], {n}[b + 1u], {n}[b + 2u]); }}\n"
+                ));
+                if b.write {
+                    s.push_str(&format!(
+                        "fn {n}_set(i: u32, v: vec3<f32>) {{ let b = 3u * i; {n}[b] = v.x; {n}[b + 1u] = v.y; {n}[b + 2u] = v.z; }}\n"
+                    ));
+                }
+            }
+            (Elem::F32, m) if m == 6 || m == 15 => {
+                s.push_str(&format!(
+                    "fn {n}_at(i: u32) -> array<f32, {m}> {{ var a: array<f32, {m}>; for (var k = 0u; k < {m}u; k++) {{ a[k] = {n}[{m}u * i + k]; }} return a; }}\n"
+                ));
+                if b.write {
+                    s.push_str(&format!(
+                        "fn {n}_set(i: u32, a: array<f32, {m}>) {{ for (var k = 0u; k < {m}u; k++) {{ {n}[{m}u * i + k] = a[k]; }} }}\n"
+                    ));
+                }
+            }
+            _ => {}
+        }
+    }
+    s
+}
+
+/// Keep the lines of `src` whose `#if NAME` / `#else` / `#endif` blocks are
+/// on for `defines` (nested blocks allowed; `#if !NAME` negates).
+pub fn preprocess(src: &str, defines: &[&str], file: &str) -> Result<String, GpuError> {
+    let mut out = String::with_capacity(src.len());
+    // Each level: (this block's condition, all enclosing blocks on).
+    let mut stack: Vec<(bool, bool)> = Vec::new();
+    let on = |st: &[(bool, bool)]| st.last().is_none_or(|&(c, outer)| c && outer);
+    for (k, line) in src.lines().enumerate() {
+        let t = line.trim_start();
+        let err = |m: &str| GpuError::Shader(format!("{file}:{}: {m}", k + 1));
+        if let Some(rest) = t.strip_prefix("#if ") {
+            let name = rest.trim();
+            let (neg, name) = match name.strip_prefix('!') {
+                Some(n) => (true, n.trim()),
+                None => (false, name),
+            };
+            let outer = on(&stack);
+            stack.push((defines.contains(&name) != neg, outer));
+        } else if t.starts_with("#else") {
+            let top = stack.last_mut().ok_or_else(|| err("#else without #if"))?;
+            top.0 = !top.0;
+        } else if t.starts_with("#endif") {
+            stack.pop().ok_or_else(|| err("#endif without #if"))?;
+        } else if on(&stack) {
+            out.push_str(line);
+            out.push('\n');
+        } else {
+            // Keep line numbers: a blank line for each dropped one.
+            out.push('\n');
+        }
+    }
+    if !stack.is_empty() {
+        return Err(GpuError::Shader(format!("{file}: #if without #endif")));
+    }
+    Ok(out)
+}
+
+/// The whole source of a pass: the shared module, the bindings and the
+/// pass's own module, preprocessed for `defines`.
+pub fn compose(
+    pass: &str,
+    file: &str,
+    consts: &str,
+    bindings: &[Binding],
+    defines: &[&str],
+) -> Result<String, GpuError> {
+    let common = preprocess(COMMON, defines, "wgsl/common.wgsl")?;
+    let body = preprocess(pass, defines, file)?;
+    Ok(format!(
+        "{common}\n// ---- bindings\n{}\n// ---- {file}\n{body}",
+        declarations(bindings, consts)
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn preprocessor_keeps_the_switched_on_lines() {
+        let src = "a\n#if X\nb\n#if !Y\nc\n#else\nd\n#endif\n#else\ne\n#endif\nf\n";
+        let on = preprocess(src, &["X"], "t").unwrap();
+        let kept: Vec<&str> = on.lines().filter(|l| !l.is_empty()).collect();
+        assert_eq!(kept, ["a", "b", "c", "f"]);
+        let off = preprocess(src, &["Y"], "t").unwrap();
+        let kept: Vec<&str> = off.lines().filter(|l| !l.is_empty()).collect();
+        assert_eq!(kept, ["a", "e", "f"]);
+        assert!(preprocess("#if X\n", &[], "t").is_err());
+        assert!(preprocess("#endif\n", &[], "t")
+            .unwrap_err()
+            .to_string()
+            .contains("t:1"));
+    }
+
+    #[test]
+    fn names_follow_the_plan() {
+        assert_eq!(wgsl_name(Buffer::WallGradient), "wall_gradient");
+        assert_eq!(wgsl_name(Buffer::Position), "position");
+        let b = bindings(
+            &[Buffer::Position, Buffer::Cells],
+            &[Buffer::Renormalisation],
+        );
+        let names: Vec<&str> = b.iter().map(|x| x.name.as_str()).collect();
+        assert_eq!(names, ["position", "cell", "cell_start", "renormalisation"]);
+        assert!(b[3].write && !b[0].write);
+    }
+}

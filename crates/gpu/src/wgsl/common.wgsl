@@ -1,0 +1,197 @@
+// Shared helpers of every pass: the environment uniform, the Wendland C2
+// kernel, small symmetric matrices and the neighbour ranges of the cell
+// grid. Each function mirrors the CPU one of the same name in
+// slosh-solver (kernel.rs, passes/mod.rs, neighbours.rs) operation for
+// operation, so that the two backends agree to rounding.
+
+struct Env {
+    // Particles, cells, elements.
+    n: u32,
+    n_cells: u32,
+    n_elements: u32,
+    pad0: u32,
+    // Cells per axis (x fastest).
+    dims: vec4<u32>,
+    // Corner of cell (0, 0, 0) and 1 / cell size in w.
+    origin: vec4<f32>,
+    h: f32,
+    inv_h: f32,
+    w_scale: f32,
+    f_scale: f32,
+    support2: f32,
+    rho0: f32,
+    c2: f32,
+    p0: f32,
+    dr: f32,
+    pad1: f32,
+    pad2: f32,
+    pad3: f32,
+    // Frame: R^T g, pivot acceleration, angular acceleration and velocity,
+    // pivot (xyz; w unused).
+    g: vec4<f32>,
+    a0: vec4<f32>,
+    alpha: vec4<f32>,
+    omega: vec4<f32>,
+    pivot: vec4<f32>,
+}
+
+const SYM_I: array<f32, 6> = array<f32, 6>(1.0, 1.0, 1.0, 0.0, 0.0, 0.0);
+const PI: f32 = 3.14159265358979;
+
+// W(r) (kernel.rs, Kernel::w).
+fn kernel_w(r: f32) -> f32 {
+    let q = r * env.inv_h;
+    if (q >= 2.0) {
+        return 0.0;
+    }
+    let t = 1.0 - 0.5 * q;
+    let t2 = t * t;
+    return env.w_scale * t2 * t2 * (1.0 + 2.0 * q);
+}
+
+// F(r) with grad_i W_ij = F r_ij (kernel.rs, Kernel::f).
+fn kernel_f(r: f32) -> f32 {
+    let q = r * env.inv_h;
+    if (q >= 2.0) {
+        return 0.0;
+    }
+    let t = 1.0 - 0.5 * q;
+    return env.f_scale * t * t * t;
+}
+
+// Pressure from a density excess.
+fn pressure(drho: f32) -> f32 {
+    return env.p0 + env.c2 * drho;
+}
+
+// A v for symmetric A = [xx, yy, zz, xy, xz, yz].
+fn sym_mul(a: array<f32, 6>, v: vec3<f32>) -> vec3<f32> {
+    return vec3<f32>(
+        a[0] * v.x + a[3] * v.y + a[4] * v.z,
+        a[3] * v.x + a[1] * v.y + a[5] * v.z,
+        a[4] * v.x + a[5] * v.y + a[2] * v.z,
+    );
+}
+
+fn sym_det(a: array<f32, 6>) -> f32 {
+    let xx = a[0];
+    let yy = a[1];
+    let zz = a[2];
+    let xy = a[3];
+    let xz = a[4];
+    let yz = a[5];
+    return xx * (yy * zz - yz * yz) - xy * (xy * zz - yz * xz) + xz * (xy * yz - yy * xz);
+}
+
+// Inverse, or the identity when det <= min_det (passes/mod.rs).
+fn sym_inverse_or_identity(a: array<f32, 6>, min_det: f32) -> array<f32, 6> {
+    let det = sym_det(a);
+    if (!(det > min_det)) {
+        return SYM_I;
+    }
+    let xx = a[0];
+    let yy = a[1];
+    let zz = a[2];
+    let xy = a[3];
+    let xz = a[4];
+    let yz = a[5];
+    let inv = 1.0 / det;
+    return array<f32, 6>(
+        (yy * zz - yz * yz) * inv,
+        (xx * zz - xz * xz) * inv,
+        (xx * yy - xy * xy) * inv,
+        (xz * yz - xy * zz) * inv,
+        (xy * yz - xz * yy) * inv,
+        (xy * xz - xx * yz) * inv,
+    );
+}
+
+// Smallest eigenvalue of a symmetric 3x3 (closed form, passes/mod.rs).
+fn sym_min_eigenvalue(a: array<f32, 6>) -> f32 {
+    let xx = a[0];
+    let yy = a[1];
+    let zz = a[2];
+    let xy = a[3];
+    let xz = a[4];
+    let yz = a[5];
+    let p1 = xy * xy + xz * xz + yz * yz;
+    let q = (xx + yy + zz) / 3.0;
+    let p2 = (xx - q) * (xx - q) + (yy - q) * (yy - q) + (zz - q) * (zz - q) + 2.0 * p1;
+    if (p2 <= 1e-20 * max(q * q, 1e-30)) {
+        return min(min(xx, yy), zz);
+    }
+    let p = sqrt(p2 / 6.0);
+    let b = array<f32, 6>((xx - q) / p, (yy - q) / p, (zz - q) / p, xy / p, xz / p, yz / p);
+    let r = clamp(0.5 * sym_det(b), -1.0, 1.0);
+    let phi = acos(r) / 3.0;
+    return q + 2.0 * p * cos(phi + 2.0 * PI / 3.0);
+}
+
+// The frame's body force at x for the relative velocity u (FrameAcc::at).
+fn frame_at(x: vec3<f32>, u: vec3<f32>) -> vec3<f32> {
+    let r = x - env.pivot.xyz;
+    let ar = cross(env.alpha.xyz, r);
+    let cor = cross(env.omega.xyz, u);
+    let cen = cross(env.omega.xyz, cross(env.omega.xyz, r));
+    return env.g.xyz - env.a0.xyz - ar - 2.0 * cor - cen;
+}
+
+// The k-th (0..9) of the contiguous index ranges covering the 27 cells
+// around `cell`, as (first cell, one past the last cell) of an x-run, or
+// (0, 0) where the run is off the grid (neighbours.rs, Grid::for_ranges).
+fn cell_run(cell: u32, k: u32) -> vec2<u32> {
+    let nx = env.dims.x;
+    let ny = env.dims.y;
+    let nz = env.dims.z;
+    let cx = cell % nx;
+    let cy = (cell / nx) % ny;
+    let cz = cell / (nx * ny);
+    let z = i32(cz) + i32(k / 3u) - 1;
+    let y = i32(cy) + i32(k % 3u) - 1;
+    if (z < 0 || y < 0 || z >= i32(nz) || y >= i32(ny)) {
+        return vec2<u32>(0u, 0u);
+    }
+    let x0 = select(cx - 1u, 0u, cx == 0u);
+    let x1 = min(cx + 1u, nx - 1u);
+    let base = nx * (u32(y) + ny * u32(z));
+    return vec2<u32>(base + x0, base + x1 + 1u);
+}
+
+#if CELLS
+// Fluid particles of the k-th run around `cell`.
+fn fluid_range(cell: u32, k: u32) -> vec2<u32> {
+    let run = cell_run(cell, k);
+    if (run.y == 0u) {
+        return vec2<u32>(0u, 0u);
+    }
+    return vec2<u32>(cell_start[run.x], cell_start[run.y]);
+}
+#endif
+
+#if ELEMENTS
+// Boundary elements of the k-th run around `cell`.
+fn element_range(cell: u32, k: u32) -> vec2<u32> {
+    let run = cell_run(cell, k);
+    if (run.y == 0u) {
+        return vec2<u32>(0u, 0u);
+    }
+    return vec2<u32>(element_start[run.x], element_start[run.y]);
+}
+
+// Element b: centroid, normal, tangent, area (buffers.rs, ELEMENT_WORDS).
+fn element_centroid(b: u32) -> vec3<f32> {
+    let o = 11u * b;
+    return vec3<f32>(elements[o], elements[o + 1u], elements[o + 2u]);
+}
+fn element_normal(b: u32) -> vec3<f32> {
+    let o = 11u * b + 3u;
+    return vec3<f32>(elements[o], elements[o + 1u], elements[o + 2u]);
+}
+fn element_tangent(b: u32) -> vec3<f32> {
+    let o = 11u * b + 6u;
+    return vec3<f32>(elements[o], elements[o + 1u], elements[o + 2u]);
+}
+fn element_area(b: u32) -> f32 {
+    return elements[11u * b + 9u];
+}
+#endif
