@@ -1,4 +1,5 @@
-//! Parity of the GPU passes with the CPU backend, pass by pass: one
+#![allow(dead_code)]
+//! Shared by the parity tests of the GPU passes with the CPU backend: one
 //! evaluation's inputs (the CPU's buffers after a few steps, same particle
 //! and neighbour order) uploaded, the pass run on the device, every output
 //! buffer compared with the CPU pass's.
@@ -12,12 +13,12 @@
 use slosh_case::{Case, Scene};
 use slosh_gpu::pipeline::{env_buffer, EnvUniform};
 use slosh_gpu::{Gpu, GpuBuffers};
-use slosh_solver::plan::{Buffer, PassKind};
+use slosh_solver::plan::PassKind;
 use slosh_solver::store::Data;
 use slosh_solver::{FrameState, Simulation};
 use std::path::Path;
 
-fn gpu() -> Option<Gpu> {
+pub fn gpu() -> Option<Gpu> {
     match Gpu::open(None) {
         Ok(g) => {
             eprintln!("adapter: {} ({})", g.adapter.name, g.adapter.backend);
@@ -31,7 +32,7 @@ fn gpu() -> Option<Gpu> {
     }
 }
 
-fn seeded_cylinder() -> Case {
+pub fn seeded_cylinder() -> Case {
     let scene = Scene::default_scene();
     slosh_seed::seed(&scene, Path::new("."))
         .expect("default scene seeds")
@@ -40,7 +41,7 @@ fn seeded_cylinder() -> Case {
 
 /// A simulation of `case` after a few steps of a tilted frame, so that
 /// velocities, shifting and flags are not trivial.
-fn stepped(case: &Case) -> Simulation {
+pub fn stepped(case: &Case) -> Simulation {
     let mut s = Simulation::new(case).unwrap();
     let th: f64 = 0.02;
     let frame = move |t: f64| {
@@ -56,7 +57,7 @@ fn stepped(case: &Case) -> Simulation {
 }
 
 /// Largest component difference over the largest component magnitude.
-fn rel_error(gpu: &Data, cpu: &Data) -> f64 {
+pub fn rel_error(gpu: &Data, cpu: &Data) -> f64 {
     let flat = |d: &Data| -> Vec<f64> {
         match d {
             Data::F32(v) => v.iter().map(|x| *x as f64).collect(),
@@ -78,7 +79,7 @@ fn rel_error(gpu: &Data, cpu: &Data) -> f64 {
 
 /// Run `kind` on the device from the CPU's store and compare its outputs
 /// with the CPU pass on the same inputs.
-fn check_pass(gpu: &Gpu, sim: &mut Simulation, kind: PassKind, pass: slosh_gpu::passes::Pass) {
+pub fn check_pass(gpu: &Gpu, sim: &mut Simulation, kind: PassKind, pass: slosh_gpu::passes::Pass) {
     let store = sim.store().clone();
     let mut reference = store.clone();
     sim.run_pass_on(kind, &mut reference).unwrap();
@@ -109,13 +110,4 @@ fn check_pass(gpu: &Gpu, sim: &mut Simulation, kind: PassKind, pass: slosh_gpu::
             "{kind:?} {b:?}: GPU differs from CPU by {err:.2e}"
         );
     }
-}
-
-#[test]
-fn renormalisation_matches_the_cpu() {
-    let Some(gpu) = gpu() else { return };
-    let mut sim = stepped(&seeded_cylinder());
-    assert!(sim.plan().has_buffer(Buffer::Lambda));
-    let pass = slosh_gpu::passes::renorm::pass(sim.params());
-    check_pass(&gpu, &mut sim, PassKind::Renormalisation, pass);
 }
