@@ -307,6 +307,54 @@ impl Simulation {
         &self.ctx.grid
     }
 
+    /// Take the state of another backend running the same case (a host
+    /// mirror of a device): the buffers `set` (same items and layout as
+    /// this store's), the cells (`cell`, `start`), the clock, the counters
+    /// and the bounce load of the last step. Outputs (loads, snapshots,
+    /// checkpoints, probes) then report that state.
+    #[allow(clippy::too_many_arguments)]
+    pub fn mirror(
+        &mut self,
+        set: Vec<(Buffer, Data)>,
+        cells: (Vec<u32>, Vec<u32>),
+        clock: (f64, u64, f64),
+        counters: GuardCounters,
+        bounce: Loads,
+        frame: Option<FrameState>,
+    ) -> Result<(), SolverError> {
+        for (b, d) in set {
+            let old = self.store.data(b)?;
+            if std::mem::discriminant(old) != std::mem::discriminant(&d) || old.len() != d.len() {
+                return Err(SolverError::Plan(format!(
+                    "mirror: {b:?} has {} items of another layout than the store's {}",
+                    d.len(),
+                    old.len()
+                )));
+            }
+            self.store.set(b, d);
+        }
+        let c = self.store.cells_mut()?;
+        if cells.0.len() != c.cell.len() || cells.1.len() != c.start.len() {
+            return Err(SolverError::Plan("mirror: cells of another size".into()));
+        }
+        (c.cell, c.start) = cells;
+        (self.t, self.steps, self.dt_last) = clock;
+        self.counters = counters;
+        self.ctx.tally.bounce = bounce;
+        if let Some(f) = frame {
+            let p = &self.ctx.params;
+            self.ctx.frame = FrameAcc::new(&f, p.gravity, p.pivot);
+            self.last_frame = Some(f);
+        }
+        Ok(())
+    }
+
+    /// The buffers the grid sort carries (with the cells): what a host
+    /// mirror needs for every output.
+    pub fn carried(&self) -> &[Buffer] {
+        &self.backup_list
+    }
+
     /// The store of buffers (read-only; for tests and backends' checks).
     pub fn store(&self) -> &Store {
         &self.store
