@@ -99,7 +99,30 @@ pub struct PassSource<'a> {
 impl PassPipeline {
     /// Compose, compile and lay out a pass.
     pub fn new(gpu: &Gpu, src: &PassSource) -> Result<PassPipeline, GpuError> {
-        let bindings = bindings(src.inputs, src.outputs);
+        Self::with_extra(gpu, src, &[])
+    }
+
+    /// [`PassPipeline::new`] with `extra` storage bindings after the plan's:
+    /// arrays that are no plan buffer (a pass's own result, such as the
+    /// element pressures of the loads). They are declared and given
+    /// accessors like the plan's, and [`PassPipeline::dispatch`] binds them
+    /// by name from the [`GpuBuffers`], where the caller puts them
+    /// ([`GpuBuffers::put_words`]).
+    pub fn with_extra(
+        gpu: &Gpu,
+        src: &PassSource,
+        extra: &[Binding],
+    ) -> Result<PassPipeline, GpuError> {
+        let mut bindings = bindings(src.inputs, src.outputs);
+        for e in extra {
+            if bindings.iter().any(|b| b.name == e.name) {
+                return Err(GpuError::Shader(format!(
+                    "{}: the array {} is bound twice",
+                    src.file, e.name
+                )));
+            }
+            bindings.push(e.clone());
+        }
         let mut defines: Vec<&str> = src.defines.to_vec();
         if bindings.iter().any(|b| b.name == "cell_start") {
             defines.push("CELLS");
