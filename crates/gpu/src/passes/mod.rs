@@ -6,6 +6,7 @@ use crate::{Gpu, GpuError};
 use slosh_solver::plan::{PassKind, Plan};
 
 pub mod geometry;
+pub mod loads;
 pub mod renorm;
 
 /// A pass's source, constants and switches.

@@ -1,0 +1,32 @@
+// Element pressures of the loads (slosh-solver passes/loads.rs,
+// element_pressure): one invocation per boundary element,
+// p_b = p0 + 2 sum_i (p_i - p0) W_bi V_i, into element_pressure (bound by
+// hand, see loads.rs).
+
+// The cell of element b (the last of its words, a u32's bits).
+fn element_cell(b: u32) -> u32 {
+    return bitcast<u32>(elements[11u * b + 10u]);
+}
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
+    let e = gid.x + gid.y * nw.x * 64u;
+    if (e >= env.n_elements) {
+        return;
+    }
+    let x = element_centroid(e);
+    let ce = element_cell(e);
+    var s = 0.0;
+    for (var k = 0u; k < 9u; k++) {
+        let range = fluid_range(ce, k);
+        for (var j = range.x; j < range.y; j++) {
+            let r = x - position_at(j);
+            let r2 = r.x * r.x + r.y * r.y + r.z * r.z;
+            if (r2 < env.support2) {
+                let v = mass[j] / (env.rho0 + density[j]);
+                s += env.c2 * density[j] * kernel_w(sqrt(r2)) * v;
+            }
+        }
+    }
+    element_pressure[e] = env.p0 + 2.0 * s;
+}
