@@ -10,7 +10,7 @@
 //!
 //! Status: the device, the buffers, the shader composition and the passes
 //! in [`passes`] run and agree with the CPU backend pass by pass
-//! (`tests/parity.rs`); the step on the device, and with it
+//! (`tests/parity_*.rs`); the step on the device, and with it
 //! `slosh run --backend gpu`, come with the remaining passes.
 
 pub mod buffers;
