@@ -7,6 +7,7 @@ use slosh_solver::plan::{PassKind, Plan};
 
 pub mod gradients;
 pub mod renorm;
+pub mod shifting;
 
 /// A pass's source, constants and switches.
 pub struct Pass {

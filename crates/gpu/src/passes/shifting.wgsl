@@ -1,0 +1,71 @@
+// Shifting pass (slosh-solver passes/shifting.rs, Sun et al. 2019):
+// du_i = -U_ref 2h [ sum_j (1 + R (W_ij / W(dr))^4) F_ij r_ij V_j
+//                    + sum_b W^_ib n_b s_b ],
+// zero on the free surface and without its normal part next to it
+// (SURFACE), capped at U_ref / 2.
+
+const SHIFT_R: f32 = 0.2;
+
+// a . b summed left to right, as the CPU's dot.
+fn shifting_dot(a: vec3<f32>, b: vec3<f32>) -> f32 {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+
+// (W(r), F(r)) together for r < 2h, in the CPU's operation order
+// (kernel.rs, Kernel::w_f; not kernel_w and kernel_f, which round
+// differently).
+fn shifting_w_f(r: f32) -> vec2<f32> {
+    let q = r * env.inv_h;
+    let t = max(1.0 - 0.5 * q, 0.0);
+    let t3 = t * t * t;
+    return vec2<f32>(env.w_scale * t3 * t * (1.0 + 2.0 * q), env.f_scale * t3);
+}
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
+    let i = gid.x + gid.y * nw.x * 64u;
+    if (i >= env.n) {
+        return;
+    }
+    let xi = position_at(i);
+    var sum = shift_wall_at(i);
+#if SURFACE
+    var near_surface = false;
+#endif
+    for (var k = 0u; k < 9u; k++) {
+        let range = fluid_range(cell[i], k);
+        for (var j = range.x; j < range.y; j++) {
+            let r = position_at(j) - xi;
+            let r2 = r.x * r.x + r.y * r.y + r.z * r.z;
+            if (r2 < env.support2 && j != i) {
+                let wf = shifting_w_f(sqrt(r2));
+                let q = wf.x * c.inv_w_dr;
+                let q2 = q * q;
+                let fv = wf.y * mass[j] / (env.rho0 + density[j]);
+                sum += ((1.0 + SHIFT_R * q2 * q2) * fv) * r;
+#if SURFACE
+                if (free_surface[j] != 0u) {
+                    near_surface = true;
+                }
+#endif
+            }
+        }
+    }
+    var du = (-c.scale) * sum;
+#if SURFACE
+    if (free_surface[i] != 0u) {
+        shifting_set(i, vec3<f32>(0.0));
+        return;
+    }
+    if (near_surface) {
+        let n = normal_at(i);
+        let dn = shifting_dot(du, n);
+        du = du - dn * n;
+    }
+#endif
+    let m2 = shifting_dot(du, du);
+    if (m2 > c.cap * c.cap) {
+        du = (c.cap / sqrt(m2)) * du;
+    }
+    shifting_set(i, du);
+}
