@@ -7,7 +7,9 @@ use slosh_solver::plan::{PassKind, Plan};
 
 pub mod geometry;
 pub mod loads;
+pub mod gradients;
 pub mod renorm;
+pub mod shifting;
 
 /// A pass's source, constants and switches.
 pub struct Pass {
