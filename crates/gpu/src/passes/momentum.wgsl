@@ -1,0 +1,119 @@
+// Momentum pass (slosh-solver passes/momentum.rs): the acceleration
+//   g_frame - [sum_j (p_i + p_j) gradW V_j + 2 p_i E_w] / rho_i + a_wall_image
+//   + (mu K sum_j pi_ij gradW V_j + wall shear) / rho_i + a_ST + a_shift
+// and the fluid-neighbour count. Switches: SHIFTING (consistent-shifting
+// transport, reads shifting and L), NO_SLIP (wall shear over the
+// elements), SURFACE_TENSION (colour-gradient term, reads normal and L).
+// Products and sums in the CPU's order (dot products written out, not the
+// builtin), so the two agree to rounding.
+
+fn m_dot(a: vec3<f32>, b: vec3<f32>) -> f32 {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+
+#if NO_SLIP
+// Tangential wall shear times rho_i, -2 mu u_t W s / max(|r . n|, dr)
+// (momentum.rs, wall_shear).
+fn wall_shear(mu: f32, u: vec3<f32>, n: vec3<f32>, r: vec3<f32>, ws: f32, dr: f32) -> vec3<f32> {
+    let un = m_dot(u, n);
+    let d = max(abs(m_dot(r, n)), dr);
+    let k = -2.0 * mu * ws / d;
+    return vec3<f32>(k * (u.x - un * n.x), k * (u.y - un * n.y), k * (u.z - un * n.z));
+}
+#endif
+
+// The wall image's acceleration -[c0^2 A G + C (rho g - c0^2 G)] / rho
+// (momentum.rs, wall_image).
+fn wall_image_acc(c2: f32, rho: f32, a: array<f32, 15>, grad_rho: vec3<f32>, g: vec3<f32>) -> vec3<f32> {
+    let sym = array<f32, 6>(a[0], a[1], a[2], a[3], a[4], a[5]);
+    let ag = sym_mul(sym, grad_rho);
+    let v = vec3<f32>(rho * g.x - c2 * grad_rho.x, rho * g.y - c2 * grad_rho.y, rho * g.z - c2 * grad_rho.z);
+    let cv = vec3<f32>(
+        a[6] * v.x + a[7] * v.y + a[8] * v.z,
+        a[9] * v.x + a[10] * v.y + a[11] * v.z,
+        a[12] * v.x + a[13] * v.y + a[14] * v.z,
+    );
+    return vec3<f32>(-(c2 * ag.x + cv.x) / rho, -(c2 * ag.y + cv.y) / rho, -(c2 * ag.z + cv.z) / rho);
+}
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
+    let i = gid.x + gid.y * nw.x * 64u;
+    if (i >= env.n) {
+        return;
+    }
+    let xi = position_at(i);
+    let ui = velocity_at(i);
+    let rho_i = env.rho0 + density[i];
+    let p_i = pressure(density[i]);
+    let h2_eps = 0.01 * env.h * env.h;
+    var accp = vec3<f32>(0.0);
+    var vis = vec3<f32>(0.0);
+#if SURFACE_TENSION
+    let ni = normal_at(i);
+    let li = renormalisation_at(i);
+    var col = vec3<f32>(0.0);
+    var divn = 0.0;
+#endif
+#if SHIFTING
+    let ldu = sym_mul(renormalisation_at(i), shifting_at(i));
+    var tr = vec3<f32>(0.0);
+#endif
+    var nb = 0u;
+    for (var k = 0u; k < 9u; k++) {
+        let range = fluid_range(cell[i], k);
+        for (var j = range.x; j < range.y; j++) {
+            let r = position_at(j) - xi;
+            let r2 = r.x * r.x + r.y * r.y + r.z * r.z;
+            if (r2 < env.support2 && j != i) {
+                nb += 1u;
+                let fv = kernel_f(sqrt(r2)) * mass[j] / (env.rho0 + density[j]);
+                let p_j = pressure(density[j]);
+                accp += ((p_i + p_j) * fv) * r;
+                let uj = velocity_at(j);
+                let du = uj - ui;
+                vis += (m_dot(du, r) / (r2 + h2_eps) * fv) * r;
+#if SURFACE_TENSION
+                col += fv * r;
+                let lr = sym_mul(li, r);
+                divn += m_dot(normal_at(j) - ni, lr) * fv;
+#endif
+#if SHIFTING
+                let a = m_dot(ldu, r) * fv;
+                tr += (uj - ui) * a;
+#endif
+            }
+        }
+    }
+    let ew = wall_gradient_at(i);
+    let accw = (2.0 * p_i) * ew;
+    var shear = vec3<f32>(0.0);
+#if NO_SLIP
+    let ce = cell[i];
+    for (var k = 0u; k < 9u; k++) {
+        let range = element_range(ce, k);
+        for (var b = range.x; b < range.y; b++) {
+            let r = element_centroid(b) - xi;
+            let r2 = r.x * r.x + r.y * r.y + r.z * r.z;
+            if (r2 < env.support2) {
+                let ws = kernel_w(sqrt(r2)) * element_area(b);
+                shear += wall_shear(c.mu_wall, ui, element_normal(b), r, ws, env.dr);
+            }
+        }
+    }
+#endif
+    let inv_rho = 1.0 / rho_i;
+    let g = frame_at(xi, ui);
+    let a_w = wall_image_acc(env.c2, rho_i, wall_image_at(i), density_gradient_at(i), frame_at(xi, vec3<f32>(0.0)));
+    let a_vis = (c.mu_k * vis + shear) * inv_rho;
+    var acc = g - (accp + accw) * inv_rho + a_w + a_vis;
+#if SURFACE_TENSION
+    let cc = col + ew;
+    acc += (-c.sigma * inv_rho * divn * sqrt(m_dot(cc, cc))) * ni;
+#endif
+#if SHIFTING
+    acc += tr;
+#endif
+    acceleration_set(i, acc);
+    neighbour_count[i] = nb;
+}
