@@ -5,6 +5,7 @@ use crate::pipeline::{PassPipeline, PassSource};
 use crate::{Gpu, GpuError};
 use slosh_solver::plan::{PassKind, Plan};
 
+pub mod continuity;
 pub mod momentum;
 pub mod renorm;
 

@@ -1,0 +1,64 @@
+// Continuity pass (slosh-solver passes/continuity.rs): the density rate
+//   -rho_i [sum_j (u_j - u_i) . gradW V_j - 2 u_i . E_w] + delta h c0 sum_j psi_ij . gradW V_j
+//   (+ du_i . G_i with SHIFTING)
+// with the δ term's form one of DIFFUSION_NONE / SIMPLE / FULL (reads G) /
+// HYDROSTATIC. Products and sums in the CPU's order.
+
+fn c_dot(a: vec3<f32>, b: vec3<f32>) -> f32 {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
+    let i = gid.x + gid.y * nw.x * 64u;
+    if (i >= env.n) {
+        return;
+    }
+    let xi = position_at(i);
+    let ui = velocity_at(i);
+    let drho_i = density[i];
+    let rho_i = env.rho0 + drho_i;
+#if DIFFUSION_HYDROSTATIC
+    // rho0 g_frame / c0^2: the hydrostatic density gradient.
+    let gh = c.hydrostatic_scale * frame_at(xi, vec3<f32>(0.0));
+#endif
+#if DIFFUSION_FULL
+    let gi = density_gradient_at(i);
+#endif
+    var div = 0.0;
+    var dif = 0.0;
+    for (var k = 0u; k < 9u; k++) {
+        let range = fluid_range(cell[i], k);
+        for (var j = range.x; j < range.y; j++) {
+            let r = position_at(j) - xi;
+            let r2 = r.x * r.x + r.y * r.y + r.z * r.z;
+            if (r2 < env.support2 && j != i) {
+                let rho_j = env.rho0 + density[j];
+                let fv = kernel_f(sqrt(r2)) * mass[j] / rho_j;
+                div += c_dot(velocity_at(j) - ui, r) * fv;
+#if !DIFFUSION_NONE
+                var d = density[j] - drho_i;
+#if DIFFUSION_FULL
+                let gj = density_gradient_at(j);
+                d -= 0.5 * ((gi.x + gj.x) * r.x + (gi.y + gj.y) * r.y + (gi.z + gj.z) * r.z);
+#endif
+#if DIFFUSION_HYDROSTATIC
+                d -= c_dot(gh, r);
+#endif
+                dif += 2.0 * d * fv;
+#endif
+            }
+        }
+    }
+    let ew = wall_gradient_at(i);
+    let compression = -rho_i * div;
+    let compression_wall = 2.0 * rho_i * c_dot(ui, ew);
+    var rate = compression + compression_wall;
+#if !DIFFUSION_NONE
+    rate += c.delta_h_c0 * dif;
+#endif
+#if SHIFTING
+    rate += c_dot(shifting_at(i), density_gradient_at(i));
+#endif
+    density_rate[i] = rate;
+}
