@@ -8,6 +8,8 @@ use slosh_solver::plan::{PassKind, Plan};
 pub mod geometry;
 pub mod loads;
 pub mod gradients;
+pub mod continuity;
+pub mod momentum;
 pub mod renorm;
 pub mod shifting;
 
