@@ -5,10 +5,10 @@ use crate::pipeline::{PassPipeline, PassSource};
 use crate::{Gpu, GpuError};
 use slosh_solver::plan::{PassKind, Plan};
 
-pub mod geometry;
-pub mod loads;
-pub mod gradients;
 pub mod continuity;
+pub mod geometry;
+pub mod gradients;
+pub mod loads;
 pub mod momentum;
 pub mod renorm;
 pub mod shifting;
