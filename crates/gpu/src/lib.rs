@@ -18,10 +18,12 @@ pub mod device;
 pub mod passes;
 pub mod pipeline;
 pub mod shader;
+pub mod sim;
 
 pub use buffers::GpuBuffers;
 pub use device::{list_adapters, AdapterSummary, Gpu};
 pub use pipeline::{EnvUniform, PassPipeline};
+pub use sim::GpuSimulation;
 
 /// What can go wrong on the GPU side.
 #[derive(Debug, thiserror::Error)]

@@ -109,6 +109,10 @@ pub enum SolverError {
     /// A guard stopped the run.
     #[error("guard `{}` tripped at step {} (t = {:.6} s): {}", .0.guard, .0.step, .0.t, .0.cause)]
     Guard(GuardTrip),
+    /// The backend cannot run the case (no adapter, a buffer over its
+    /// limits, a feature it does not have).
+    #[error("{0}")]
+    Backend(String),
     /// File output failed.
     #[error("{path}: {msg}")]
     Io {

@@ -29,41 +29,6 @@ fn norm3(a: vec3<f32>) -> f32 {
     return sqrt(dot3(a, a));
 }
 
-// atan2(y, x) to about 2 ulp, for any driver. WGSL allows its builtin
-// 4096 ulp, and Mesa's (lavapipe) is off by ~1e-6 rad, which moved gamma
-// by 1e-5 on the seeded cylinder. The argument is reduced to
-// |u| <= tan(pi/8) with atan(v) = pi/4 + atan((v - 1) / (v + 1)) and
-// atan(v) = pi/2 - atan(1/v), the ratio taken from |x| and |y| directly;
-// the polynomial is Cephes' atanf (relative error 1.9e-7 on that range).
-fn atan2_accurate(y: f32, x: f32) -> f32 {
-    let ax = abs(x);
-    let ay = abs(y);
-    let mx = max(ax, ay);
-    let mn = min(ax, ay);
-    var u = 0.0;
-    var base = 0.0;
-    if (mn > 0.41421356 * mx) {
-        u = (mn - mx) / (mn + mx);
-        base = 0.25 * PI;
-    } else if (mx > 0.0) {
-        u = mn / mx;
-    }
-    let z = u * u;
-    var a = (((8.05374449538e-2 * z - 1.38776856032e-1) * z + 1.99777106478e-1) * z
-        - 3.33329491539e-1) * z * u + u + base;
-    if (ay > ax) {
-        a = 0.5 * PI - a;
-    }
-    // The quadrant from the sign bits, as IEEE atan2 (atan2(-0, -1) = -pi).
-    if ((bitcast<u32>(x) >> 31u) != 0u) {
-        a = PI - a;
-    }
-    if ((bitcast<u32>(y) >> 31u) != 0u) {
-        a = -a;
-    }
-    return a;
-}
-
 // P(q) of the Shepard factor's kernel term (kernel.rs, shepard_p).
 fn shepard_p(q: f32) -> f32 {
     if (q >= 2.0) {

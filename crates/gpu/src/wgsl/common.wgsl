@@ -106,7 +106,70 @@ fn sym_inverse_or_identity(a: array<f32, 6>, min_det: f32) -> array<f32, 6> {
     );
 }
 
-// Smallest eigenvalue of a symmetric 3x3 (closed form, passes/mod.rs).
+// atan2(y, x) to about 2 ulp, for any driver. WGSL allows its builtin
+// 4096 ulp, and Mesa's (lavapipe) is off by ~1e-6 rad, which moved gamma
+// by 1e-5 on the seeded cylinder. The argument is reduced to
+// |u| <= tan(pi/8) with atan(v) = pi/4 + atan((v - 1) / (v + 1)) and
+// atan(v) = pi/2 - atan(1/v), the ratio taken from |x| and |y| directly;
+// the polynomial is Cephes' atanf (relative error 1.9e-7 on that range).
+fn atan2_accurate(y: f32, x: f32) -> f32 {
+    let ax = abs(x);
+    let ay = abs(y);
+    let mx = max(ax, ay);
+    let mn = min(ax, ay);
+    var u = 0.0;
+    var base = 0.0;
+    if (mn > 0.41421356 * mx) {
+        u = (mn - mx) / (mn + mx);
+        base = 0.25 * PI;
+    } else if (mx > 0.0) {
+        u = mn / mx;
+    }
+    let z = u * u;
+    var a = (((8.05374449538e-2 * z - 1.38776856032e-1) * z + 1.99777106478e-1) * z
+        - 3.33329491539e-1) * z * u + u + base;
+    if (ay > ax) {
+        a = 0.5 * PI - a;
+    }
+    // The quadrant from the sign bits, as IEEE atan2 (atan2(-0, -1) = -pi).
+    if ((bitcast<u32>(x) >> 31u) != 0u) {
+        a = PI - a;
+    }
+    if ((bitcast<u32>(y) >> 31u) != 0u) {
+        a = -a;
+    }
+    return a;
+}
+
+// cos(y) for y in [0, pi/2]: Cephes' cosf below pi/4, sinf of pi/2 - y
+// above (about 1e-7 absolute; WGSL allows cos an absolute 2^-11).
+fn cos_quarter(y: f32) -> f32 {
+    if (y <= 0.25 * PI) {
+        let z = y * y;
+        return 1.0 - 0.5 * z
+            + z * z * ((2.443315711809948e-5 * z - 1.388731625493765e-3) * z + 4.166664568298827e-2);
+    }
+    let s = 0.5 * PI - y;
+    let z = s * s;
+    return s + s * z * ((-1.9515295891e-4 * z + 8.3321608736e-3) * z - 1.6666654611e-1);
+}
+
+// cos(x) for x in [0, pi].
+fn cos_accurate(x: f32) -> f32 {
+    if (x > 0.5 * PI) {
+        return -cos_quarter(PI - x);
+    }
+    return cos_quarter(x);
+}
+
+// acos(r) for r in [-1, 1], through the accurate atan2.
+fn acos_accurate(r: f32) -> f32 {
+    return atan2_accurate(sqrt((1.0 - r) * (1.0 + r)), r);
+}
+
+// Smallest eigenvalue of a symmetric 3x3 (closed form, passes/mod.rs), with
+// the accurate acos and cos: the driver's may be off by 1e-6 (lavapipe) or
+// more (WGSL's bounds), which moved lambda by 6e-6.
 fn sym_min_eigenvalue(a: array<f32, 6>) -> f32 {
     let xx = a[0];
     let yy = a[1];
@@ -123,8 +186,8 @@ fn sym_min_eigenvalue(a: array<f32, 6>) -> f32 {
     let p = sqrt(p2 / 6.0);
     let b = array<f32, 6>((xx - q) / p, (yy - q) / p, (zz - q) / p, xy / p, xz / p, yz / p);
     let r = clamp(0.5 * sym_det(b), -1.0, 1.0);
-    let phi = acos(r) / 3.0;
-    return q + 2.0 * p * cos(phi + 2.0 * PI / 3.0);
+    let phi = acos_accurate(r) / 3.0;
+    return q + 2.0 * p * cos_accurate(phi + 2.0 * PI / 3.0);
 }
 
 // The frame's body force at x for the relative velocity u (FrameAcc::at).
