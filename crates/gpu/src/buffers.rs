@@ -114,6 +114,12 @@ impl GpuBuffers {
         Ok(())
     }
 
+    /// Put `buf` behind the array `name` and return the buffer it replaces
+    /// (the swap of a double buffer: a pass wrote `buf` from the old one).
+    pub fn replace(&mut self, name: &str, buf: wgpu::Buffer) -> Option<wgpu::Buffer> {
+        self.arrays.insert(name.to_string(), buf)
+    }
+
     /// The device buffer of the array `name`.
     pub fn array(&self, name: &str) -> Result<&wgpu::Buffer, GpuError> {
         self.arrays

@@ -18,6 +18,7 @@ pub mod device;
 pub mod passes;
 pub mod pipeline;
 pub mod shader;
+pub mod sort;
 
 pub use buffers::GpuBuffers;
 pub use device::{list_adapters, AdapterSummary, Gpu};

@@ -99,13 +99,39 @@ pub struct PassSource<'a> {
 impl PassPipeline {
     /// Compose, compile and lay out a pass.
     pub fn new(gpu: &Gpu, src: &PassSource) -> Result<PassPipeline, GpuError> {
-        let bindings = bindings(src.inputs, src.outputs);
+        Self::with_extra(gpu, src, &[])
+    }
+
+    /// A pass that also binds `extra` arrays, which are not plan buffers
+    /// (a reduction's accumulators, a sort's scratch): declared after the
+    /// plan's bindings, in this order, with the element type each names
+    /// ([`crate::shader::Elem::Atomic`] for `array<atomic<u32>>`, which
+    /// must be `write`). [`Self::dispatch`] finds them by name in the
+    /// [`GpuBuffers`] like the plan's; [`Self::dispatch_buffers`] takes
+    /// every binding's buffer explicitly. The `CELLS` / `ELEMENTS` defines
+    /// follow the plan's bindings only, so an extra `cell_start` (e.g.
+    /// atomic) does not switch on the neighbour ranges.
+    pub fn with_extra(
+        gpu: &Gpu,
+        src: &PassSource,
+        extra: &[Binding],
+    ) -> Result<PassPipeline, GpuError> {
+        let mut bindings = bindings(src.inputs, src.outputs);
         let mut defines: Vec<&str> = src.defines.to_vec();
         if bindings.iter().any(|b| b.name == "cell_start") {
             defines.push("CELLS");
         }
         if bindings.iter().any(|b| b.name == "element_start") {
             defines.push("ELEMENTS");
+        }
+        for e in extra {
+            if bindings.iter().any(|b| b.name == e.name) {
+                return Err(GpuError::Shader(format!(
+                    "pass {}: extra array {} is also a plan binding",
+                    src.label, e.name
+                )));
+            }
+            bindings.push(e.clone());
         }
         let code = compose(src.wgsl, src.file, src.consts_wgsl, &bindings, &defines)?;
         naga_check(&code, src.file)?;
@@ -187,7 +213,13 @@ impl PassPipeline {
         })
     }
 
-    /// Record the pass over `items` items into `enc`.
+    /// The storage bindings, in binding order (plan buffers, then extras).
+    pub fn bindings(&self) -> &[Binding] {
+        &self.bindings
+    }
+
+    /// Record the pass over `items` items into `enc`, each binding's
+    /// buffer found by its name in `bufs`.
     pub fn dispatch(
         &self,
         gpu: &Gpu,
@@ -196,6 +228,33 @@ impl PassPipeline {
         bufs: &GpuBuffers,
         items: u32,
     ) -> Result<(), GpuError> {
+        let buffers = self
+            .bindings
+            .iter()
+            .map(|b| bufs.array(&b.name))
+            .collect::<Result<Vec<_>, _>>()?;
+        self.dispatch_buffers(gpu, enc, env, &buffers, items)
+    }
+
+    /// Record the pass over `items` items with `buffers[k]` behind the
+    /// k-th of [`Self::bindings`] (one kernel over several arrays, as the
+    /// sort's gather).
+    pub fn dispatch_buffers(
+        &self,
+        gpu: &Gpu,
+        enc: &mut wgpu::CommandEncoder,
+        env: &wgpu::Buffer,
+        buffers: &[&wgpu::Buffer],
+        items: u32,
+    ) -> Result<(), GpuError> {
+        if buffers.len() != self.bindings.len() {
+            return Err(GpuError::Device(format!(
+                "pass {}: {} buffers for {} bindings",
+                self.label,
+                buffers.len(),
+                self.bindings.len()
+            )));
+        }
         let mut entries = vec![
             wgpu::BindGroupEntry {
                 binding: 0,
@@ -206,10 +265,10 @@ impl PassPipeline {
                 resource: self.consts.as_entire_binding(),
             },
         ];
-        for (k, b) in self.bindings.iter().enumerate() {
+        for (k, buf) in buffers.iter().enumerate() {
             entries.push(wgpu::BindGroupEntry {
                 binding: k as u32 + 2,
-                resource: bufs.array(&b.name)?.as_entire_binding(),
+                resource: buf.as_entire_binding(),
             });
         }
         let group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {

@@ -27,6 +27,9 @@ pub enum Elem {
     F32,
     /// `array<u32>`.
     U32,
+    /// `array<atomic<u32>>`: an extra array (not a plan buffer) that a
+    /// pass reduces into (counters, maxima of non-negative float bits).
+    Atomic,
 }
 
 /// One storage binding of a pass.
@@ -69,6 +72,8 @@ pub fn arrays_of(b: Buffer) -> Vec<(String, Elem, u32)> {
             ("element_start".into(), Elem::U32, 1),
         ],
         B::Id | B::FreeSurface | B::NeighbourCount => vec![(wgsl_name(b), Elem::U32, 1)],
+        // One f32 on the device (the host's f64 is 2 words).
+        B::StepSize => vec![(wgsl_name(b), Elem::F32, 1)],
         _ => vec![(wgsl_name(b), Elem::F32, b.components() as u32)],
     }
 }
@@ -105,6 +110,7 @@ pub fn declarations(bindings: &[Binding], consts: &str) -> String {
         let ty = match b.elem {
             Elem::F32 => "f32",
             Elem::U32 => "u32",
+            Elem::Atomic => "atomic<u32>",
         };
         s.push_str(&format!(
             "@group(0) @binding({}) var<storage, {access}> {}: array<{ty}>;\n",

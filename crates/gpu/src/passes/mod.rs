@@ -5,7 +5,12 @@ use crate::pipeline::{PassPipeline, PassSource};
 use crate::{Gpu, GpuError};
 use slosh_solver::plan::{PassKind, Plan};
 
+pub mod guards;
+pub mod integrate;
+pub mod kick;
+pub mod reduce;
 pub mod renorm;
+pub mod time_step;
 
 /// A pass's source, constants and switches.
 pub struct Pass {

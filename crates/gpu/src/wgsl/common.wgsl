@@ -195,3 +195,30 @@ fn element_area(b: u32) -> f32 {
     return elements[11u * b + 9u];
 }
 #endif
+
+// ---- time_step, kick, guards, sort: the words of the reductions array
+// (passes/reduce.rs) and their encodings.
+const RED_U2: u32 = 0u;
+const RED_A2: u32 = 1u;
+const RED_DT: u32 = 2u;
+const RED_FIRED: u32 = 3u;
+const RED_NON_FINITE: u32 = 4u;
+const RED_EXCESS: u32 = 5u;
+const RED_EXCESS_AT: u32 = 6u;
+const RED_RHO: u32 = 7u;
+const RED_RHO_AT: u32 = 8u;
+const RED_NEIGHBOURS: u32 = 9u;
+const RED_NEIGHBOURS_AT: u32 = 10u;
+const RED_U2_AFTER: u32 = 11u;
+// Not NaN or infinite, from the bits (compilers may assume floats finite).
+fn bits_finite(b: u32) -> bool { return (b & 0x7f800000u) != 0x7f800000u; }
+// Bits of |v| for atomicMax (they order as u32); NaN counts as 0.
+fn max_bits(v: f32) -> u32 {
+    let b = bitcast<u32>(v) & 0x7fffffffu;
+    return select(0u, b, b <= 0x7f800000u);
+}
+// Order key of a finite float (larger float, larger key; 0 below all).
+fn float_key(v: f32) -> u32 {
+    let b = bitcast<u32>(v);
+    return select(~b, b | 0x80000000u, (b & 0x80000000u) == 0u);
+}
