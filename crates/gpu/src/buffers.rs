@@ -87,7 +87,7 @@ impl GpuBuffers {
     /// Write `words` to the array `name`, creating or growing it.
     pub fn put_words(&mut self, gpu: &Gpu, name: &str, words: &[u32]) -> Result<(), GpuError> {
         let bytes = (words.len().max(1) * 4) as u64;
-        let limit = gpu.limits.max_storage_buffer_binding_size as u64;
+        let limit = gpu.limits.max_storage_buffer_binding_size;
         if bytes > limit {
             return Err(GpuError::TooLarge(format!(
                 "buffer {name} needs {} MiB, over the adapter's binding limit of {} MiB",

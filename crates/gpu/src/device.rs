@@ -43,7 +43,7 @@ fn summary(a: &wgpu::Adapter) -> AdapterSummary {
         backend: format!("{:?}", info.backend),
         device_type: format!("{:?}", info.device_type),
         software: info.device_type == wgpu::DeviceType::Cpu,
-        max_storage_binding: a.limits().max_storage_buffer_binding_size as u64,
+        max_storage_binding: a.limits().max_storage_buffer_binding_size,
     }
 }
 
