@@ -117,7 +117,9 @@ impl GridSort {
         let n_cells = grid.n_cells();
         let (lv, scan_words) = levels(n_cells + 1);
         if scan_words > u32::MAX as usize || n > (u32::MAX / 16) as usize {
-            return Err(GpuError::TooLarge("grid sort: too many cells or particles".into()));
+            return Err(GpuError::TooLarge(
+                "grid sort: too many cells or particles".into(),
+            ));
         }
         let make = |stage: &str, inputs: &[Buffer], extra: &[Binding], c: Consts| {
             PassPipeline::with_extra(
@@ -262,7 +264,11 @@ impl GridSort {
         bufs: &mut GpuBuffers,
     ) -> Result<(), GpuError> {
         let n = self.n as u32;
-        enc.clear_buffer(bufs.array("sort_scan")?, 0, Some(4 * (self.n_cells as u64 + 1)));
+        enc.clear_buffer(
+            bufs.array("sort_scan")?,
+            0,
+            Some(4 * (self.n_cells as u64 + 1)),
+        );
         self.keys.dispatch(gpu, enc, env, bufs, n)?;
         for (p, items) in &self.up {
             p.dispatch(gpu, enc, env, bufs, *items as u32)?;

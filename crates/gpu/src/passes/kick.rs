@@ -129,11 +129,10 @@ pub fn bounce_out(
         let du: [f32; 3] = std::array::from_fn(|k| u[k] - kicked[k]);
         let m = mass as f64 / dt;
         let force = [-m * du[0] as f64, -m * du[1] as f64, -m * du[2] as f64];
-        let k2 = |v: [f32; 3]| ((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) as f64) * 0.5 * mass as f64;
-        (out.force, out.moment) = add_pair(
-            (out.force, out.moment),
-            (force, moment_of(x, pivot, force)),
-        );
+        let k2 =
+            |v: [f32; 3]| ((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) as f64) * 0.5 * mass as f64;
+        (out.force, out.moment) =
+            add_pair((out.force, out.moment), (force, moment_of(x, pivot, force)));
         out.work += k2(u) - k2(kicked);
     }
     Ok((out, listed == fired))

@@ -14,8 +14,8 @@
 //! `wgsl/common.wgsl`, with the encodings `max_bits`, `float_key` and
 //! `bits_finite`.
 
-use crate::pipeline::{PassPipeline, PassSource};
 use crate::passes::Pass;
+use crate::pipeline::{PassPipeline, PassSource};
 use crate::shader::{Binding, Elem};
 use crate::{Gpu, GpuBuffers, GpuError};
 use slosh_solver::plan::Plan;
@@ -50,7 +50,6 @@ pub const NEIGHBOURS: usize = 9;
 pub const NEIGHBOURS_AT: usize = 10;
 /// Guards: max `|u|^2` after the step, f32 bits.
 pub const U2_AFTER: usize = 11;
-
 
 /// The inverse of the WGSL `float_key`.
 pub fn float_of_key(k: u32) -> f32 {
@@ -91,11 +90,7 @@ pub fn clear(
     first: usize,
     count: usize,
 ) -> Result<(), GpuError> {
-    enc.clear_buffer(
-        bufs.array(NAME)?,
-        4 * first as u64,
-        Some(4 * count as u64),
-    );
+    enc.clear_buffer(bufs.array(NAME)?, 4 * first as u64, Some(4 * count as u64));
     Ok(())
 }
 
