@@ -90,7 +90,10 @@ fn guards_match_the_cpu() {
             );
             assert_eq!((r.rho as f64, r.rho_at), (rh.0, Some(rh.1)));
             assert_eq!((r.neighbours, r.neighbours_at), (nb.0, Some(nb.1)));
-            assert_eq!(r.u_max, u_max);
+            // A fused multiply-add may round |u|^2 differently on a GPU.
+            let eu = (r.u_max - u_max).abs() / u_max;
+            eprintln!("guards ({what}): u_max relative error {eu:.2e}");
+            assert!(eu < TOL, "u_max");
         }
         let tripped = r.trip(&p, |k| k as u32);
         let got = tripped.as_ref().map(|t| (t.0, t.2.unwrap()));

@@ -87,12 +87,16 @@ fn time_step_matches_the_cpu() {
             got[0]
         );
         assert!(err < TOL, "{what}: dt {} vs {want}", got[0]);
+        assert!(time_step::collapsed(got[0], p).is_none());
         if *what == "cfl" {
             assert_eq!(want, dt0);
-            // The maxima themselves, bit for bit.
+            // The maxima themselves (bit for bit on lavapipe; a fused
+            // multiply-add may round |u|^2 differently on a GPU).
             let um = f32::from_bits(w[reduce::U2]).sqrt() as f64;
             let am = f32::from_bits(w[reduce::A2]).sqrt() as f64;
-            assert_eq!((um, am), (u_max, a_max));
+            let (eu, ea) = ((um - u_max).abs() / u_max, (am - a_max).abs() / a_max);
+            eprintln!("max |u| {um:.6e}, max |a| {am:.6e}: relative errors {eu:.2e}, {ea:.2e}");
+            assert!(eu < TOL && ea < TOL);
         } else {
             assert!(want < dt0, "{what} binds");
         }
@@ -118,6 +122,9 @@ fn time_step_matches_the_cpu() {
         got[0]
     );
     assert!(want < 0.5 * dt0 && err < TOL);
+    let mut p = base.clone();
+    p.min_dt = 2.0 * got[0];
+    assert!(time_step::collapsed(got[0], &p).is_some());
 }
 
 /// Aim every `stride`-th particle that sits over an element at it, fast

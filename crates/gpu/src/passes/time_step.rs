@@ -70,6 +70,14 @@ pub fn pass(p: &Params) -> Pass {
     }
 }
 
+/// The CPU pass's `dt_collapse` cause when the step `dt` (read back from
+/// [`reduce::DT`]) is below the floor or not finite; the device learns it
+/// only after the step, so a driver restores the step's backup.
+pub fn collapsed(dt: f64, p: &Params) -> Option<String> {
+    (!(dt.is_finite() && dt >= p.min_dt))
+        .then(|| format!("time step {dt:.3e} s below the floor {:.3e} s", p.min_dt))
+}
+
 /// The compiled pass: the reduction and the final invocation.
 pub struct TimeStep {
     reduce: PassPipeline,
