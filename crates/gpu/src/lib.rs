@@ -19,6 +19,7 @@ pub mod passes;
 pub mod pipeline;
 pub mod shader;
 pub mod sim;
+pub mod sort;
 
 pub use buffers::GpuBuffers;
 pub use device::{list_adapters, AdapterSummary, Gpu};

@@ -8,10 +8,15 @@ use slosh_solver::plan::{PassKind, Plan};
 pub mod continuity;
 pub mod geometry;
 pub mod gradients;
+pub mod guards;
+pub mod integrate;
+pub mod kick;
 pub mod loads;
 pub mod momentum;
+pub mod reduce;
 pub mod renorm;
 pub mod shifting;
+pub mod time_step;
 
 /// A pass's source, constants and switches.
 pub struct Pass {
