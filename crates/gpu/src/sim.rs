@@ -4,14 +4,26 @@
 //! which every output is reported after the device's state is read back
 //! into it.
 
-use crate::passes::{self, Pass};
+use crate::passes::guards::{GuardReport, Guards};
+use crate::passes::kick::{bounce_out, Kick};
+use crate::passes::time_step::{collapsed, TimeStep};
+use crate::passes::{self, reduce, Pass};
 use crate::pipeline::{env_buffer, EnvUniform, PassPipeline};
+use crate::sort::GridSort;
 use crate::{Gpu, GpuBuffers, GpuError};
 use slosh_case::Case;
 use slosh_solver::passes::FrameAcc;
-use slosh_solver::plan::{Buffer, PassKind};
+use slosh_solver::plan::{Buffer, PassKind, Plan};
 use slosh_solver::store::Data;
-use slosh_solver::{FrameState, Simulation, SolverError};
+use slosh_solver::{
+    Checkpoint, Energies, FrameState, GuardCounters, GuardTrip, Loads, Simulation, Snapshot,
+    SolverError, StepInfo,
+};
+use std::cell::{Cell, RefCell};
+
+/// Room for particles the wall bounce turns in one step, per particle
+/// (the bounce list; past it the loads of the bounce are incomplete).
+const BOUNCE_SHARE: usize = 64;
 
 impl From<GpuError> for SolverError {
     fn from(e: GpuError) -> SolverError {
@@ -38,7 +50,10 @@ fn device_pass(kind: PassKind, p: &slosh_solver::params::Params) -> Result<Pass,
 
 /// A simulation of one case on the device.
 pub struct GpuSimulation {
-    host: Simulation,
+    host: RefCell<Simulation>,
+    /// Whether the host mirror holds the device's current state.
+    synced: Cell<bool>,
+    plan: Plan,
     gpu: Gpu,
     bufs: GpuBuffers,
     env: wgpu::Buffer,
@@ -46,6 +61,22 @@ pub struct GpuSimulation {
     /// The evaluation passes of the plan, in its order.
     evaluation: Vec<(PassKind, PassPipeline)>,
     continuity: PassPipeline,
+    time_step: TimeStep,
+    kick: Kick,
+    integrate: PassPipeline,
+    sort: GridSort,
+    guards: Guards,
+    /// Device copies of the sorted state at the start of the step.
+    backup: Vec<(String, wgpu::Buffer)>,
+    n: usize,
+    t: f64,
+    steps: u64,
+    dt_last: f64,
+    counters: GuardCounters,
+    bounce: Loads,
+    last_frame: Option<FrameState>,
+    pairs_per_pass: u64,
+    pairs_total: u64,
 }
 
 impl GpuSimulation {
@@ -62,6 +93,7 @@ impl GpuSimulation {
     pub fn on(host: Simulation, gpu: Gpu) -> Result<GpuSimulation, SolverError> {
         let plan = host.plan().clone();
         let p = host.params().clone();
+        let n = host.n_particles();
         let mut evaluation = Vec::new();
         let mut continuity = None;
         for spec in &plan.passes {
@@ -79,23 +111,60 @@ impl GpuSimulation {
         }
         let continuity = continuity
             .ok_or_else(|| SolverError::Plan("the plan has no continuity pass".into()))?;
-        let bufs = GpuBuffers::upload(&gpu, host.store())?;
-        let env_u = EnvUniform::new(
-            &p,
-            host.grid(),
-            &host.frame_acc(),
-            host.n_particles(),
-            host.n_elements(),
-        );
+        let mut bufs = GpuBuffers::upload(&gpu, host.store())?;
+        let env_u = EnvUniform::new(&p, host.grid(), &host.frame_acc(), n, host.n_elements());
         let env = env_buffer(&gpu, &env_u);
+        let time_step = TimeStep::new(&gpu, &plan, &p)?;
+        let kick = Kick::new(&gpu, &plan, &p, (n / BOUNCE_SHARE).max(64))?;
+        kick.prepare(&gpu, &mut bufs)?;
+        let integrate = passes::integrate::pass(&p).compile(&gpu, &plan)?;
+        let sort = GridSort::new(&gpu, &plan, host.grid(), n)?;
+        sort.prepare(&gpu, &mut bufs)?;
+        let guards = Guards::new(&gpu, &p)?;
+        let mut names: Vec<String> = vec!["cell".into(), "cell_start".into()];
+        names.extend(sort.carried().iter().map(|(s, _)| s.clone()));
+        names.dedup();
+        let mut backup = Vec::new();
+        for name in names {
+            let src = bufs.array(&name)?;
+            let b = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("backup"),
+                size: src.size(),
+                usage: wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_DST
+                    | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            backup.push((name, b));
+        }
+        let (t, steps, dt_last, counters) =
+            (host.time(), host.steps(), host.last_dt(), host.counters());
+        let pairs_per_pass = host.pairs_per_pass();
         Ok(GpuSimulation {
-            host,
+            host: RefCell::new(host),
+            synced: Cell::new(true),
+            plan,
             gpu,
             bufs,
             env,
             env_u,
             evaluation,
             continuity,
+            time_step,
+            kick,
+            integrate,
+            sort,
+            guards,
+            backup,
+            n,
+            t,
+            steps,
+            dt_last,
+            counters,
+            bounce: Loads::default(),
+            last_frame: None,
+            pairs_per_pass,
+            pairs_total: 0,
         })
     }
 
@@ -104,15 +173,45 @@ impl GpuSimulation {
         &self.gpu
     }
 
-    /// The host mirror (its state is the device's as of the last
-    /// read-back).
-    pub fn host(&self) -> &Simulation {
-        &self.host
+    /// Read the device's state into the host mirror, if it changed since.
+    fn sync(&self) -> Result<(), SolverError> {
+        if self.synced.get() {
+            return Ok(());
+        }
+        let mut host = self.host.borrow_mut();
+        let mut set = Vec::new();
+        for &b in host.carried() {
+            if b == Buffer::Cells {
+                continue;
+            }
+            set.push((b, self.bufs.read(&self.gpu, b, self.n)?));
+        }
+        let n_cells = host.grid().n_cells();
+        let cells = (
+            self.bufs.read_words(&self.gpu, "cell", self.n)?,
+            self.bufs.read_words(&self.gpu, "cell_start", n_cells + 1)?,
+        );
+        host.mirror(
+            set,
+            cells,
+            (self.t, self.steps, self.dt_last),
+            self.counters,
+            self.bounce,
+            self.last_frame,
+        )?;
+        self.synced.set(true);
+        Ok(())
     }
 
+    /// The host mirror after a read-back of the device's state.
+    pub fn host(&self) -> Result<std::cell::Ref<'_, Simulation>, SolverError> {
+        self.sync()?;
+        Ok(self.host.borrow())
+    }
     /// Set the frame of the next evaluation.
     fn set_frame(&mut self, frame: &FrameState) {
-        let p = self.host.params();
+        let host = self.host.borrow();
+        let p = host.params();
         let fr = FrameAcc::new(frame, p.gravity, p.pivot);
         let v4 = |v: [f32; 3]| [v[0], v[1], v[2], 0.0];
         self.env_u.g = v4(fr.g);
@@ -120,6 +219,8 @@ impl GpuSimulation {
         self.env_u.alpha = v4(fr.alpha);
         self.env_u.omega = v4(fr.omega);
         self.env_u.pivot = v4(fr.pivot);
+        drop(host);
+        self.last_frame = Some(*frame);
         self.gpu
             .queue
             .write_buffer(&self.env, 0, bytemuck::bytes_of(&self.env_u));
@@ -132,7 +233,7 @@ impl GpuSimulation {
         enc: &mut wgpu::CommandEncoder,
         continuity: bool,
     ) -> Result<(), GpuError> {
-        let n = self.host.n_particles() as u32;
+        let n = self.n as u32;
         for (_, pipe) in &self.evaluation {
             pipe.dispatch(&self.gpu, enc, &self.env, &self.bufs, n)?;
         }
@@ -156,11 +257,198 @@ impl GpuSimulation {
             });
         self.record_evaluation(&mut enc, true)?;
         self.gpu.queue.submit([enc.finish()]);
+        self.synced.set(false);
         Ok(())
     }
 
     /// Read a per-particle buffer back from the device.
     pub fn read(&self, b: Buffer) -> Result<Data, SolverError> {
-        Ok(self.bufs.read(&self.gpu, b, self.host.n_particles())?)
+        Ok(self.bufs.read(&self.gpu, b, self.n)?)
+    }
+
+    /// Copy the sorted state to the backup (`save`) or back.
+    fn record_backup(&self, enc: &mut wgpu::CommandEncoder, save: bool) -> Result<(), GpuError> {
+        for (name, b) in &self.backup {
+            let live = self.bufs.array(name)?;
+            let (src, dst) = if save { (live, b) } else { (b, live) };
+            enc.copy_buffer_to_buffer(src, 0, dst, 0, b.size());
+        }
+        Ok(())
+    }
+
+    /// Restore the state at the start of the step.
+    fn restore(&self) -> Result<(), GpuError> {
+        let mut enc = self
+            .gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("restore"),
+            });
+        self.record_backup(&mut enc, false)?;
+        self.gpu.queue.submit([enc.finish()]);
+        self.gpu.wait()
+    }
+
+    /// Advance one step on the device: the plan's passes in its order,
+    /// then the guards; one read-back of the reductions (16 words, and the
+    /// bounce list when the wall bounce acted).
+    pub fn step(&mut self, frame: &dyn Fn(f64) -> FrameState) -> Result<StepInfo, SolverError> {
+        let f = frame(self.t);
+        self.set_frame(&f);
+        let n = self.n as u32;
+        let mut enc = self
+            .gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("step"),
+            });
+        self.record_backup(&mut enc, true)?;
+        self.record_evaluation(&mut enc, false)?;
+        let (gpu, env) = (&self.gpu, &self.env);
+        self.time_step.record(gpu, &mut enc, env, &self.bufs, n)?;
+        self.kick.record(gpu, &mut enc, env, &self.bufs, n)?;
+        self.continuity
+            .dispatch(gpu, &mut enc, env, &self.bufs, n)?;
+        self.integrate.dispatch(gpu, &mut enc, env, &self.bufs, n)?;
+        self.sort.record(gpu, &mut enc, env, &mut self.bufs)?;
+        self.guards
+            .record(&self.gpu, &mut enc, &self.env, &self.bufs, n)?;
+        self.gpu.queue.submit([enc.finish()]);
+        self.synced.set(false);
+        let words = reduce::read(&self.gpu, &self.bufs)?;
+        let p = self.plan_params();
+        let dt = f32::from_bits(words[reduce::DT]) as f64;
+        if let Some(cause) = collapsed(dt, &p) {
+            self.restore()?;
+            self.synced.set(false);
+            return Err(SolverError::Guard(GuardTrip {
+                guard: "dt_collapse".into(),
+                cause,
+                step: self.steps,
+                t: self.t,
+                particle: None,
+            }));
+        }
+        let report = GuardReport::from_words(&words);
+        if report.trip(&p, |k| k as u32).is_some() {
+            // Tripped: the case-file ids and the worst position for the
+            // message, then the state of the step's start.
+            let id = self.bufs.read_words(&self.gpu, "id", self.n)?;
+            let pos = match self.bufs.read(&self.gpu, Buffer::Position, self.n)? {
+                Data::V3(v) => v,
+                _ => Vec::new(),
+            };
+            let (guard, cause, worst) = report
+                .trip(&p, |k| id.get(k).copied().unwrap_or(k as u32))
+                .expect("tripped above");
+            self.restore()?;
+            return Err(SolverError::Guard(GuardTrip {
+                guard: guard.into(),
+                cause,
+                step: self.steps + 1,
+                t: self.t + dt,
+                particle: worst.and_then(|k| Some((*id.get(k)? as usize, *pos.get(k)?))),
+            }));
+        }
+        let fired = words[reduce::FIRED] as u64;
+        self.bounce = if fired > 0 {
+            let (b, _complete) = bounce_out(&self.gpu, &self.bufs, dt, p.pivot)?;
+            Loads {
+                force: b.force,
+                moment: b.moment,
+            }
+        } else {
+            Loads::default()
+        };
+        self.counters.penetration += fired;
+        self.t += dt;
+        self.steps += 1;
+        self.dt_last = dt;
+        let pairs = self.pairs_per_pass * (self.plan_fluid_passes() + 1);
+        self.pairs_total += pairs;
+        Ok(StepInfo {
+            dt,
+            t: self.t,
+            pairs,
+            u_max: report.u_max,
+        })
+    }
+
+    fn plan_params(&self) -> slosh_solver::params::Params {
+        self.host.borrow().params().clone()
+    }
+
+    /// Fluid loops of the evaluation (as the CPU counts its pairs).
+    fn plan_fluid_passes(&self) -> u64 {
+        3 + self.plan.has_pass(PassKind::Shifting) as u64
+    }
+}
+
+/// Environment variable naming the adapter of the GPU backend (what
+/// `slosh run --adapter NAME` sets), read by [`Backend::start`].
+pub const ADAPTER_ENV: &str = "SLOSH_ADAPTER";
+
+fn adapter_choice() -> Option<String> {
+    std::env::var(ADAPTER_ENV).ok().filter(|s| !s.is_empty())
+}
+
+impl GpuSimulation {
+    fn mirrored(&self) -> std::cell::Ref<'_, Simulation> {
+        self.host()
+            .unwrap_or_else(|e| panic!("GPU backend: reading the state back failed: {e}"))
+    }
+}
+
+impl slosh_solver::Backend for GpuSimulation {
+    const NAME: &'static str = "gpu";
+    fn start(case: &Case) -> Result<Self, SolverError> {
+        GpuSimulation::new(case, adapter_choice().as_deref())
+    }
+    fn resume(case: &Case, ck: &Checkpoint) -> Result<Self, SolverError> {
+        let host = Simulation::from_checkpoint(case, ck)?;
+        let gpu = Gpu::open(adapter_choice().as_deref())?;
+        GpuSimulation::on(host, gpu)
+    }
+    fn step(&mut self, frame: &dyn Fn(f64) -> FrameState) -> Result<StepInfo, SolverError> {
+        GpuSimulation::step(self, frame)
+    }
+    fn plan(&self) -> &Plan {
+        &self.plan
+    }
+    fn time(&self) -> f64 {
+        self.t
+    }
+    fn steps(&self) -> u64 {
+        self.steps
+    }
+    fn n_particles(&self) -> usize {
+        self.n
+    }
+    fn n_elements(&self) -> usize {
+        self.host.borrow().n_elements()
+    }
+    fn counters(&self) -> GuardCounters {
+        self.counters
+    }
+    fn loads(&self) -> Loads {
+        self.mirrored().loads()
+    }
+    fn momentum_loads(&self) -> Loads {
+        self.mirrored().momentum_loads()
+    }
+    fn energies(&self, frame: &FrameState) -> Energies {
+        self.mirrored().energies(frame)
+    }
+    fn energy_audit(&self) -> Option<slosh_solver::audit::EnergyAudit> {
+        None
+    }
+    fn probe_values(&self) -> Vec<f64> {
+        self.mirrored().probe_values()
+    }
+    fn snapshot(&self) -> Snapshot {
+        self.mirrored().snapshot()
+    }
+    fn checkpoint(&self) -> Checkpoint {
+        self.mirrored().checkpoint()
     }
 }
