@@ -3,9 +3,9 @@
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use slosh_case::{Case, Scene};
-use slosh_solver::output::RunReport;
-use slosh_solver::progress::ProgressMode;
-use slosh_solver::run::{run_case, RunOptions};
+use slosh_run::output::RunReport;
+use slosh_run::progress::ProgressMode;
+use slosh_run::{run_case, RunOptions};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `slosh run`.

@@ -1,4 +1,4 @@
-//! Types shared by the physics (`sim`) and the run driver (`run`).
+//! Types shared by the physics (`sim`) and the run driver (`slosh-run`).
 //!
 //! Vectors in the tank frame unless a name says `world`.
 

@@ -17,7 +17,7 @@
 //! | `Mx_world, My_world, Mz_world` | the moment about the pivot, world frame (N m) — `output.loads` |
 //! | `Fx_fluid ... Mz_fluid` | the load from the fluid's momentum balance, tank frame — `output.loads` |
 //! | `Ekin, Epot` | kinetic (tank frame) and potential energy (J) — `output.energies` |
-//! | `Eint, W_...` | internal energy and the work of each term (J), [`crate::audit::COLUMNS`] — `output.energy_audit` |
+//! | `Eint, W_...` | internal energy and the work of each term (J), [`slosh_solver::audit::COLUMNS`] — `output.energy_audit` |
 //! | `probe_<name>` | each `[[probes]]` entry: height (m) or pressure (Pa) |
 //! | `dt` | last time step (s; 0 for the initial row) |
 //! | `u_max` | largest particle speed (m/s) |
@@ -32,8 +32,8 @@
 //! [`filter::MOMENT_ND_FORMULA`], also written in `run.json`).
 
 use crate::filter;
-use crate::types::{Energies, GuardCounters, GuardTrip, Loads, Snapshot, SolverError};
 use serde::{Deserialize, Serialize};
+use slosh_solver::{Energies, GuardCounters, GuardTrip, Loads, Snapshot, SolverError};
 use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -122,7 +122,7 @@ pub fn timeseries_header(cols: &Columns) -> Vec<String> {
         h.extend(["Ekin", "Epot"]);
     }
     if cols.audit {
-        h.extend(crate::audit::COLUMNS);
+        h.extend(slosh_solver::audit::COLUMNS);
     }
     let mut h: Vec<String> = h.into_iter().map(String::from).collect();
     h.extend(cols.probes.iter().map(|p| format!("probe_{p}")));
@@ -156,7 +156,7 @@ pub struct TimeSeriesRow {
     /// Energies, when the output is on.
     pub energies: Option<Energies>,
     /// Energy audit, when the output is on.
-    pub audit: Option<crate::audit::EnergyAudit>,
+    pub audit: Option<slosh_solver::audit::EnergyAudit>,
     /// Probe values, in the scene's order.
     pub probes: Vec<f64>,
     /// Last time step (s).

@@ -33,19 +33,17 @@
 //! [`RunOptions::resume`] and ends as an uninterrupted one would (see
 //! `tests/driver_run.rs`).
 
-use crate::backend::Backend;
 use crate::checkpoint::{read_checkpoint, write_checkpoint, DriverState, CHECKPOINT};
-use crate::motion::MotionLaw;
 use crate::output::{
     io_err, write_filtered, write_snapshot_vtu, Columns, MomentScale, OutputPaths, RunReport,
     RunStatus, SnapshotField, SnapshotWriter, TimeSeriesRow, TimeSeriesWriter, FAILED_STATE,
     RUN_JSON, SNAPSHOTS_DIR, SNAPSHOTS_PVD, TIMESERIES, TIMESERIES_FILTERED,
 };
 use crate::progress::{Progress, ProgressMode};
-use crate::sim::Simulation;
-use crate::types::{GuardTrip, SolverError, StepInfo};
 use slosh_case::scene::{Scene, Tank};
 use slosh_case::Case;
+use slosh_solver::motion::MotionLaw;
+use slosh_solver::{Backend, GuardTrip, Simulation, SolverError, StepInfo};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::OnceLock;

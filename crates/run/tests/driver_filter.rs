@@ -1,6 +1,6 @@
 //! Tests of the low-pass Fourier filter and the non-dimensional moment scale.
 
-use slosh_solver::filter::{lowpass, moment_scale, F_REF};
+use slosh_run::filter::{lowpass, moment_scale, F_REF};
 use std::f64::consts::PI;
 
 fn rms(v: impl Iterator<Item = f64>) -> f64 {

@@ -4,10 +4,10 @@
 
 mod driver_common;
 use driver_common::box_case;
-use slosh_solver::checkpoint::read_checkpoint;
-use slosh_solver::output::{read_csv, RunReport, RunStatus};
-use slosh_solver::progress::ProgressMode;
-use slosh_solver::run::{run_case, RunOptions};
+use slosh_run::checkpoint::read_checkpoint;
+use slosh_run::output::{read_csv, RunReport, RunStatus};
+use slosh_run::progress::ProgressMode;
+use slosh_run::{run_case, RunOptions};
 use slosh_solver::Simulation;
 use std::f64::consts::PI;
 use std::path::Path;

@@ -15,9 +15,9 @@
 //! | `state.json` | JSON | format, steps, counters, the scalars again (for reading), [`DriverState`] |
 
 use crate::output::io_err;
-use crate::types::{Checkpoint, GuardCounters, SolverError};
 use serde::{Deserialize, Serialize};
 use slosh_case::npz::{NpzReader, NpzWriter};
+use slosh_solver::{Checkpoint, GuardCounters, SolverError};
 use std::path::Path;
 
 /// File name of the checkpoint in a run folder.

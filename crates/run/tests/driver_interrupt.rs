@@ -3,9 +3,9 @@
 
 mod driver_common;
 use driver_common::box_case;
-use slosh_solver::output::{read_csv, RunStatus};
-use slosh_solver::progress::ProgressMode;
-use slosh_solver::run::{
+use slosh_run::output::{read_csv, RunStatus};
+use slosh_run::progress::ProgressMode;
+use slosh_run::{
     clear_interrupt, install_interrupt_handler, interrupt_requested, request_interrupt, run_case,
     RunOptions,
 };
@@ -77,8 +77,7 @@ fn interrupt_checkpoints_and_resume_completes() {
         assert!(killer.join().unwrap().success());
         assert_eq!(rep.status, RunStatus::Interrupted, "{}", rep.cause);
         assert!(rep.steps > 0 && rep.t < 100.0);
-        let (ck, _) =
-            slosh_solver::checkpoint::read_checkpoint(&dir.join("checkpoint.npz")).unwrap();
+        let (ck, _) = slosh_run::checkpoint::read_checkpoint(&dir.join("checkpoint.npz")).unwrap();
         assert_eq!(ck.steps, rep.steps);
         clear_interrupt();
     }

@@ -1,8 +1,8 @@
 //! Tests of the run folder's file formats: timeseries.csv, the filtered
 //! moments, run.json and checkpoint.npz.
 
-use slosh_solver::checkpoint::{read_checkpoint, write_checkpoint, DriverState};
-use slosh_solver::output::{
+use slosh_run::checkpoint::{read_checkpoint, write_checkpoint, DriverState};
+use slosh_run::output::{
     read_csv, timeseries_header, write_filtered, Columns, MomentScale, OutputPaths, RunReport,
     RunStatus, TimeSeriesRow, TimeSeriesWriter,
 };
@@ -410,7 +410,7 @@ fn checkpoint_round_trip_is_exact() {
 
 #[test]
 fn snapshots_hold_the_asked_fields_and_a_valid_collection() {
-    use slosh_solver::output::{SnapshotField, SnapshotWriter};
+    use slosh_run::output::{SnapshotField, SnapshotWriter};
     use slosh_solver::Snapshot;
     let dir = tempfile::tempdir().unwrap();
     let fields = SnapshotField::parse_list(&[
@@ -473,7 +473,7 @@ fn snapshots_hold_the_asked_fields_and_a_valid_collection() {
 
 #[test]
 fn numbers_round_trip_and_stay_short() {
-    use slosh_solver::output::fmt_num;
+    use slosh_run::output::fmt_num;
     for v in [
         0.0,
         1e-300,
