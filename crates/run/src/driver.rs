@@ -33,14 +33,12 @@
 //! [`RunOptions::resume`] and ends as an uninterrupted one would (see
 //! `tests/driver_run.rs`).
 
-use crate::checkpoint::{read_checkpoint, write_checkpoint, DriverState, CHECKPOINT};
+use crate::checkpoint::{write_checkpoint, DriverState, CHECKPOINT};
 use crate::output::{
-    io_err, write_filtered, write_snapshot_vtu, Columns, MomentScale, OutputPaths, RunReport,
-    RunStatus, SnapshotField, SnapshotWriter, TimeSeriesRow, TimeSeriesWriter, FAILED_STATE,
-    RUN_JSON, SNAPSHOTS_DIR, SNAPSHOTS_PVD, TIMESERIES, TIMESERIES_FILTERED,
+    write_filtered, write_snapshot_vtu, Columns, RunReport, RunStatus, SnapshotField,
+    SnapshotWriter, TimeSeriesRow, TimeSeriesWriter, FAILED_STATE, TIMESERIES, TIMESERIES_FILTERED,
 };
 use crate::progress::{Progress, ProgressMode};
-use slosh_case::scene::{Scene, Tank};
 use slosh_case::Case;
 use slosh_solver::motion::MotionLaw;
 use slosh_solver::{Backend, GuardTrip, Simulation, SolverError, StepInfo};
@@ -48,6 +46,10 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::OnceLock;
 use std::time::Instant;
+
+mod open;
+pub use open::reference_length;
+use open::Settings;
 
 /// File name of the scene copy in a run folder.
 pub const SCENE_COPY: &str = "scene.toml";
@@ -121,85 +123,6 @@ pub fn clear_interrupt() {
     INTERRUPTED.store(false, Ordering::SeqCst);
 }
 
-/// Reference length of the non-dimensional moment: the diameter of a
-/// cylinder or sphere, otherwise the tank's height (bounding box in z).
-pub fn reference_length(case: &Case) -> (f64, &'static str) {
-    match &case.meta.scene.tank {
-        Tank::Cylinder { radius, .. } | Tank::Sphere { radius } => (2.0 * radius, "diameter"),
-        _ => (case.meta.tank_max[2] - case.meta.tank_min[2], "height"),
-    }
-}
-
-/// Outputs a run writes; removed from a folder reused with `force`.
-const OUTPUTS: [&str; 7] = [
-    RUN_JSON,
-    SCENE_COPY,
-    TIMESERIES,
-    TIMESERIES_FILTERED,
-    SNAPSHOTS_PVD,
-    CHECKPOINT,
-    FAILED_STATE,
-];
-
-fn prepare_dir(out: &Path, opts: &RunOptions) -> Result<(), SolverError> {
-    if opts.resume {
-        if !out.join(CHECKPOINT).is_file() {
-            return Err(io_err(
-                out,
-                format!("cannot resume: no {CHECKPOINT} in the run folder"),
-            ));
-        }
-        return Ok(());
-    }
-    if out.exists() {
-        let non_empty = std::fs::read_dir(out)
-            .map_err(|e| io_err(out, e))?
-            .next()
-            .is_some();
-        if non_empty {
-            if !opts.force {
-                return Err(io_err(
-                    out,
-                    "the run folder exists and is not empty; use --force to replace its outputs or --resume to continue",
-                ));
-            }
-            for name in OUTPUTS {
-                let p = out.join(name);
-                if p.is_file() {
-                    std::fs::remove_file(&p).map_err(|e| io_err(&p, e))?;
-                }
-            }
-            let snaps = out.join(SNAPSHOTS_DIR);
-            if snaps.is_dir() {
-                std::fs::remove_dir_all(&snaps).map_err(|e| io_err(&snaps, e))?;
-            }
-        }
-    }
-    std::fs::create_dir_all(out).map_err(|e| io_err(out, e))
-}
-
-/// Folder to resolve a relative motion-table path against: the case's
-/// folder when the table is found there, else the working directory (the
-/// case crate resolves scene paths against the scene's folder at seeding).
-fn motion_dir(scene: &Scene, case_dir: &Path) -> PathBuf {
-    if let Some(t) = &scene.motion.table {
-        if t.path.is_relative() && !case_dir.join(&t.path).exists() {
-            return PathBuf::from(".");
-        }
-    }
-    case_dir.to_path_buf()
-}
-
-fn positive(name: &str, v: f64) -> Result<f64, SolverError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(SolverError::InvalidCase(format!(
-            "{name} must be a positive number, got {v}"
-        )))
-    }
-}
-
 /// Everything the loop writes, with its bookkeeping.
 struct Driver<'a, B: Backend> {
     case: &'a Case,
@@ -210,8 +133,10 @@ struct Driver<'a, B: Backend> {
     snaps: Option<SnapshotWriter>,
     state: DriverState,
     report: RunReport,
+    t_end: f64,
     ts_interval: f64,
     snap_interval: Option<f64>,
+    ck_interval: f64,
     cols: Columns,
     session_start: Instant,
     wall_before: f64,
@@ -389,212 +314,128 @@ pub fn run_case(case: &Case, case_dir: &Path, opts: &RunOptions) -> Result<RunRe
     run_case_on::<Simulation>(case, case_dir, opts)
 }
 
-/// [`run_case`] on the backend `B`.
+/// [`run_case`] on the backend `B`: resolve the settings (nothing is
+/// written before they check out), open or resume the run folder, write
+/// the initial outputs, step to the end, and close the run.
 pub fn run_case_on<B: Backend>(
     case: &Case,
     case_dir: &Path,
     opts: &RunOptions,
 ) -> Result<RunReport, SolverError> {
-    let scene = &case.meta.scene;
-    let out = opts.out_dir.clone();
-    let law = MotionLaw::from_scene(&scene.motion, &motion_dir(scene, case_dir))?;
-    let t_end = opts
-        .t_end
-        .or(scene.time.end)
-        .or(law.default_end_time())
-        .unwrap_or(1.0);
-    if !t_end.is_finite() {
-        return Err(SolverError::InvalidCase(format!(
-            "end time must be finite, got {t_end}"
-        )));
-    }
-    let ts_interval = positive(
-        "output.timeseries_interval",
-        scene.output.timeseries_interval,
-    )?;
-    let snap_interval = scene
-        .output
-        .snapshot_interval
-        .map(|v| positive("output.snapshot_interval", v))
-        .transpose()?;
-    let ck_interval = positive(
-        "checkpoint interval",
-        opts.checkpoint_interval_wall_s
-            .unwrap_or(scene.output.checkpoint_interval),
-    )?;
-    let fields = SnapshotField::parse_list(&scene.output.fields)?;
-    let scene_text = scene
-        .to_toml_string()
-        .map_err(|e| io_err(&out.join(SCENE_COPY), e))?;
-    let cols = Columns::of(scene);
-
-    prepare_dir(&out, opts)?;
-    let scene_path = out.join(SCENE_COPY);
-    let (sim, mut state, ts) = if opts.resume {
-        let old = std::fs::read_to_string(&scene_path).map_err(|e| io_err(&scene_path, e))?;
-        if old != scene_text {
-            return Err(SolverError::InvalidCase(format!(
-                "{}: the run folder was made from a different scene than this case's; run it afresh elsewhere",
-                scene_path.display()
-            )));
-        }
-        let (ck, mut state) = read_checkpoint(&out.join(CHECKPOINT))?;
-        let sim = B::resume(case, &ck)?;
-        state.resumed += 1;
-        let ts = TimeSeriesWriter::resume(&out.join(TIMESERIES), cols.clone(), state.rows)?;
-        (sim, state, ts)
-    } else {
-        slosh_case::fsutil::write_atomic(&scene_path, scene_text.as_bytes())
-            .map_err(|e| io_err(&scene_path, e))?;
-        let sim = B::start(case)?;
-        let ts = TimeSeriesWriter::create(&out.join(TIMESERIES), cols.clone())?;
-        (sim, DriverState::default(), ts)
-    };
-    let snaps = match snap_interval {
-        Some(_) => {
-            let entries: Vec<(f64, String)> = state
-                .snapshot_t
-                .iter()
-                .copied()
-                .zip(state.snapshots.iter().cloned())
-                .collect();
-            Some(SnapshotWriter::new(&out, fields, entries)?)
-        }
-        None => None,
-    };
-    let m_fluid: f64 = case.fluid.mass.iter().map(|&m| m as f64).sum();
-    let (length, length_is) = reference_length(case);
-    let plan = serde_json::to_value(sim.plan()).map_err(|e| io_err(&out.join(RUN_JSON), e))?;
-    let report = RunReport {
-        format: "slosh-run".into(),
-        version: env!("CARGO_PKG_VERSION").into(),
-        scene: scene.name.clone(),
-        backend: B::NAME.into(),
-        status: RunStatus::Running,
-        cause: "running".into(),
-        failure: None,
-        steps: sim.steps(),
-        t: sim.time(),
-        t_end,
-        wall_s: state.wall_s,
-        n_particles: sim.n_particles(),
-        n_elements: sim.n_elements(),
-        pair_interactions: state.pairs,
-        pair_interactions_per_s: 0.0,
-        particle_steps_per_s: 0.0,
-        penetration_share: 0.0,
-        counters: sim.counters(),
-        plan,
-        moment_scale: cols
-            .loads
-            .then(|| MomentScale::new(m_fluid, length, length_is)),
-        moments: None,
-        outputs: OutputPaths {
-            scene: SCENE_COPY.into(),
-            timeseries: TIMESERIES.into(),
-            snapshots_pvd: snap_interval.map(|_| SNAPSHOTS_PVD.into()),
-            ..Default::default()
-        },
-        resumed: state.resumed,
-        warnings: Vec::new(),
-    };
-    let wall_before = state.wall_s;
-    let fresh = !opts.resume;
-    if fresh {
-        state.next_row = 0;
-        state.next_snapshot = 0;
-    }
-    let mut d = Driver {
-        case,
-        out: out.clone(),
-        law,
-        sim,
-        ts,
-        snaps,
-        state,
-        report,
-        ts_interval,
-        snap_interval,
-        cols,
-        session_start: Instant::now(),
-        wall_before,
-        loop_wall: 0.0,
-        loop_steps: 0,
-        loop_pairs: 0,
-    };
-    if fresh {
-        d.row(None)?;
-        d.snapshot()?;
-    }
-    d.update_report(RunStatus::Running, "running".into());
-    d.report.write(&out)?;
-
+    let settings = Settings::resolve(case, case_dir, opts)?;
+    let mut d = Driver::<B>::open(case, opts, settings)?;
+    d.start(!opts.resume)?;
     install_interrupt_handler();
-    let mut progress = Progress::new(opts.progress, &scene.name, d.sim.time(), t_end);
-    let mut last_ck = Instant::now();
-    let loop_start = Instant::now();
-    let tol = 1e-12 * t_end.abs().max(1.0);
-    let (status, cause) = loop {
-        if d.sim.time() >= t_end - tol {
-            break (
-                RunStatus::Completed,
-                format!("reached t = {:.6} s (end {t_end} s)", d.sim.time()),
-            );
+    let mut progress = Progress::new(opts.progress, &case.meta.scene.name, d.sim.time(), d.t_end);
+    let stop = d.step_loop(opts.max_steps, &mut progress)?;
+    d.finish(stop, &mut progress)
+}
+
+/// How the step loop ended.
+enum Stop {
+    /// The end time, the step limit or an interrupt: status and cause.
+    End(RunStatus, String),
+    /// A guard tripped; the simulation holds the last good state.
+    Guard(GuardTrip),
+    /// Any other error of a step.
+    Error(SolverError),
+}
+
+impl<B: Backend> Driver<'_, B> {
+    /// The initial row and snapshot of a fresh run, and `run.json`.
+    fn start(&mut self, fresh: bool) -> Result<(), SolverError> {
+        if fresh {
+            self.row(None)?;
+            self.snapshot()?;
         }
-        if let Some(m) = opts.max_steps {
-            if d.sim.steps() >= m {
-                break (
-                    RunStatus::Interrupted,
-                    format!("stopped after max_steps = {m} at t = {:.6} s", d.sim.time()),
-                );
+        self.update_report(RunStatus::Running, "running".into());
+        self.report.write(&self.out)
+    }
+
+    /// Why the loop stops before the next step, if it does.
+    fn stop_before_step(&self, max_steps: Option<u64>, tol: f64) -> Option<Stop> {
+        let t = self.sim.time();
+        if t >= self.t_end - tol {
+            let cause = format!("reached t = {t:.6} s (end {} s)", self.t_end);
+            return Some(Stop::End(RunStatus::Completed, cause));
+        }
+        if let Some(m) = max_steps {
+            if self.sim.steps() >= m {
+                let cause = format!("stopped after max_steps = {m} at t = {t:.6} s");
+                return Some(Stop::End(RunStatus::Interrupted, cause));
             }
         }
         if interrupt_requested() {
-            break (
-                RunStatus::Interrupted,
-                format!("interrupted at t = {:.6} s", d.sim.time()),
-            );
+            let cause = format!("interrupted at t = {t:.6} s");
+            return Some(Stop::End(RunStatus::Interrupted, cause));
         }
-        let law = &d.law;
-        let step = d.sim.step(&|t| law.frame(t));
-        match step {
-            Ok(info) => {
-                d.loop_steps += 1;
-                d.loop_pairs += info.pairs;
-                d.report.pair_interactions += info.pairs;
-                d.outputs_after_step(&info)?;
-                progress.update(info.t, d.sim.steps(), info.dt);
-                if last_ck.elapsed().as_secs_f64() >= ck_interval {
-                    d.loop_wall = loop_start.elapsed().as_secs_f64();
-                    d.checkpoint()?;
-                    d.update_report(RunStatus::Running, "running".into());
-                    d.report.write(&out)?;
-                    last_ck = Instant::now();
-                }
+        None
+    }
+
+    /// Step until the end time, a stop or a failure, writing the outputs
+    /// as they fall due and a checkpoint every `ck_interval` wall seconds.
+    fn step_loop(
+        &mut self,
+        max_steps: Option<u64>,
+        progress: &mut Progress,
+    ) -> Result<Stop, SolverError> {
+        let mut last_ck = Instant::now();
+        let loop_start = Instant::now();
+        let tol = 1e-12 * self.t_end.abs().max(1.0);
+        let stop = loop {
+            if let Some(stop) = self.stop_before_step(max_steps, tol) {
+                break stop;
             }
-            Err(SolverError::Guard(trip)) => {
-                d.loop_wall = loop_start.elapsed().as_secs_f64();
-                progress.finish("failed", d.sim.time(), d.sim.steps());
-                d.fail(trip)?;
-                return Ok(d.report);
+            let law = &self.law;
+            let info = match self.sim.step(&|t| law.frame(t)) {
+                Ok(info) => info,
+                Err(SolverError::Guard(trip)) => break Stop::Guard(trip),
+                Err(e) => break Stop::Error(e),
+            };
+            self.loop_steps += 1;
+            self.loop_pairs += info.pairs;
+            self.report.pair_interactions += info.pairs;
+            self.outputs_after_step(&info)?;
+            progress.update(info.t, self.sim.steps(), info.dt);
+            if last_ck.elapsed().as_secs_f64() >= self.ck_interval {
+                self.loop_wall = loop_start.elapsed().as_secs_f64();
+                self.checkpoint()?;
+                self.update_report(RunStatus::Running, "running".into());
+                self.report.write(&self.out)?;
+                last_ck = Instant::now();
             }
-            Err(e) => {
-                d.loop_wall = loop_start.elapsed().as_secs_f64();
-                progress.finish("failed", d.sim.time(), d.sim.steps());
-                d.checkpoint()?;
-                d.update_report(RunStatus::Failed, e.to_string());
-                d.report.write(&out)?;
-                return Err(e);
+        };
+        self.loop_wall = loop_start.elapsed().as_secs_f64();
+        Ok(stop)
+    }
+
+    /// Close the run as the loop ended: the last checkpoint, the filtered
+    /// moments and `run.json` (see the failure convention in the module docs).
+    fn finish(mut self, stop: Stop, progress: &mut Progress) -> Result<RunReport, SolverError> {
+        let (t, steps) = (self.sim.time(), self.sim.steps());
+        match stop {
+            Stop::End(status, cause) => {
+                progress.finish(status.as_str(), t, steps);
+                self.checkpoint()?;
+                self.filtered()?;
+                self.update_report(status, cause);
+                self.report.write(&self.out)?;
+                Ok(self.report)
+            }
+            Stop::Guard(trip) => {
+                progress.finish("failed", t, steps);
+                self.fail(trip)?;
+                Ok(self.report)
+            }
+            Stop::Error(e) => {
+                progress.finish("failed", t, steps);
+                self.checkpoint()?;
+                self.update_report(RunStatus::Failed, e.to_string());
+                self.report.write(&self.out)?;
+                Err(e)
             }
         }
-    };
-    d.loop_wall = loop_start.elapsed().as_secs_f64();
-    progress.finish(status.as_str(), d.sim.time(), d.sim.steps());
-    d.checkpoint()?;
-    d.filtered()?;
-    d.update_report(status, cause);
-    d.report.write(&out)?;
-    Ok(d.report)
+    }
 }
 
 #[cfg(test)]
