@@ -37,43 +37,10 @@ fn opts(dir: &Path) -> RunOptions {
     o
 }
 
-#[test]
-fn completed_run_writes_every_file() {
-    let case = tiny_case(&format!("[time]\nend = 0.05\n{LENIENT}"));
-    let n = case.fluid.position.len();
-    assert!(n > 100 && n < 1000, "{n} particles");
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("run");
-    let rep = run_case(&case, tmp.path(), &opts(&dir)).unwrap();
-    assert_eq!(rep.status, RunStatus::Completed, "{}", rep.cause);
-    assert!(rep.t >= 0.05 && rep.steps > 10);
-    assert_eq!(rep.n_particles, n);
-    assert_eq!(rep.n_elements, case.boundary.area.len());
-    assert!(rep.pair_interactions > 0 && rep.pair_interactions_per_s > 0.0);
-    assert!(rep.particle_steps_per_s > 0.0);
-    // run.json on disk is the returned report.
-    let disk = RunReport::read(&dir.join("run.json")).unwrap();
-    assert_eq!(disk.status, RunStatus::Completed);
-    assert_eq!(disk.steps, rep.steps);
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
-    assert_eq!(v["status"], "completed");
-    assert!(v["plan"].is_object() || v["plan"].is_array());
-    // Non-dimensional scale: box -> height 0.1 m, m_fluid = sum of masses.
-    let ms = rep.moment_scale.as_ref().unwrap();
-    assert_eq!(ms.length_is, "height");
-    assert!((ms.length - 0.1).abs() < 1e-12);
-    let m: f64 = case.fluid.mass.iter().map(|&m| m as f64).sum();
-    assert!((ms.scale - m * 0.01 * PI * PI).abs() < 1e-9 * ms.scale);
-    // The scene copy reads back as the case's scene.
-    let scene = slosh_case::Scene::from_toml_str(
-        &std::fs::read_to_string(dir.join("scene.toml")).unwrap(),
-        Path::new("scene.toml"),
-    )
-    .unwrap();
-    assert_eq!(scene, case.meta.scene);
-
-    // Time series: one row per 5 ms from t = 0.
+/// `timeseries.csv` of the completed run: one row per 5 ms from t = 0,
+/// the motion law's angle, world-frame loads, a fluid starting at rest.
+/// Returns the times.
+fn check_timeseries(dir: &Path) -> Vec<f64> {
     let ts = read_csv(&dir.join("timeseries.csv")).unwrap();
     assert_eq!(ts.header[..3], ["t", "angle_deg", "Fx"]);
     let t = ts.column("t").unwrap();
@@ -117,6 +84,65 @@ fn completed_run_writes_every_file() {
     assert!(col("Epot")[0].abs() < 1e-9);
     assert_eq!(col("dt")[0], 0.0);
     assert!(col("dt")[1] > 0.0);
+    t
+}
+
+/// Snapshots of the completed run at 0, 0.02, 0.04 s with the default
+/// fields, the first at the case's positions.
+fn check_snapshots(dir: &Path, rep: &RunReport, case: &slosh_case::Case) {
+    let n = case.fluid.position.len();
+    assert_eq!(rep.outputs.snapshots, 3);
+    let pvd = std::fs::read_to_string(dir.join("snapshots.pvd")).unwrap();
+    assert_eq!(pvd.matches("<DataSet").count(), 3);
+    for k in 1..=3 {
+        let d = slosh_case::vtu::read_points_vtu(&dir.join(format!("snapshots/snap_{k:05}.vtu")))
+            .unwrap();
+        assert_eq!(d.points.len(), n);
+        let names: Vec<&str> = d.scalars.iter().map(|s| s.0.as_str()).collect();
+        assert_eq!(names, ["pressure", "density"]);
+        assert_eq!(d.vectors[0].0, "velocity");
+    }
+    let first = slosh_case::vtu::read_points_vtu(&dir.join("snapshots/snap_00001.vtu")).unwrap();
+    assert_eq!(first.points, case.fluid.position);
+}
+
+#[test]
+fn completed_run_writes_every_file() {
+    let case = tiny_case(&format!("[time]\nend = 0.05\n{LENIENT}"));
+    let n = case.fluid.position.len();
+    assert!(n > 100 && n < 1000, "{n} particles");
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    let rep = run_case(&case, tmp.path(), &opts(&dir)).unwrap();
+    assert_eq!(rep.status, RunStatus::Completed, "{}", rep.cause);
+    assert!(rep.t >= 0.05 && rep.steps > 10);
+    assert_eq!(rep.n_particles, n);
+    assert_eq!(rep.n_elements, case.boundary.area.len());
+    assert!(rep.pair_interactions > 0 && rep.pair_interactions_per_s > 0.0);
+    assert!(rep.particle_steps_per_s > 0.0);
+    // run.json on disk is the returned report.
+    let disk = RunReport::read(&dir.join("run.json")).unwrap();
+    assert_eq!(disk.status, RunStatus::Completed);
+    assert_eq!(disk.steps, rep.steps);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    assert_eq!(v["status"], "completed");
+    assert!(v["plan"].is_object() || v["plan"].is_array());
+    // Non-dimensional scale: box -> height 0.1 m, m_fluid = sum of masses.
+    let ms = rep.moment_scale.as_ref().unwrap();
+    assert_eq!(ms.length_is, "height");
+    assert!((ms.length - 0.1).abs() < 1e-12);
+    let m: f64 = case.fluid.mass.iter().map(|&m| m as f64).sum();
+    assert!((ms.scale - m * 0.01 * PI * PI).abs() < 1e-9 * ms.scale);
+    // The scene copy reads back as the case's scene.
+    let scene = slosh_case::Scene::from_toml_str(
+        &std::fs::read_to_string(dir.join("scene.toml")).unwrap(),
+        Path::new("scene.toml"),
+    )
+    .unwrap();
+    assert_eq!(scene, case.meta.scene);
+
+    let t = check_timeseries(&dir);
 
     // Filtered moments: same times, moment and non-dimensional columns.
     let f = read_csv(&dir.join("timeseries_filtered.csv")).unwrap();
@@ -131,20 +157,7 @@ fn completed_run_writes_every_file() {
     assert_eq!(fig.window[0], 0.0);
     assert_eq!(fig.samples, t.len());
 
-    // Snapshots at 0, 0.02, 0.04 s with the default fields.
-    assert_eq!(rep.outputs.snapshots, 3);
-    let pvd = std::fs::read_to_string(dir.join("snapshots.pvd")).unwrap();
-    assert_eq!(pvd.matches("<DataSet").count(), 3);
-    for k in 1..=3 {
-        let d = slosh_case::vtu::read_points_vtu(&dir.join(format!("snapshots/snap_{k:05}.vtu")))
-            .unwrap();
-        assert_eq!(d.points.len(), n);
-        let names: Vec<&str> = d.scalars.iter().map(|s| s.0.as_str()).collect();
-        assert_eq!(names, ["pressure", "density"]);
-        assert_eq!(d.vectors[0].0, "velocity");
-    }
-    let first = slosh_case::vtu::read_points_vtu(&dir.join("snapshots/snap_00001.vtu")).unwrap();
-    assert_eq!(first.points, case.fluid.position);
+    check_snapshots(&dir, &rep, &case);
     // The final checkpoint is at the final state.
     let (ck, st) = read_checkpoint(&dir.join("checkpoint.npz")).unwrap();
     assert_eq!(ck.steps, rep.steps);
@@ -169,6 +182,55 @@ fn completed_run_writes_every_file() {
 /// Equal up to `rel` relative to the column's scale.
 fn close(a: f64, b: f64, scale: f64, rel: f64) -> bool {
     (a - b).abs() <= rel * scale.max(1e-300) || a == b
+}
+
+/// The time series of two runs: same rows; loads and energies are parallel
+/// sums whose order may vary, so they agree to 1e-12 of each column's scale;
+/// the state-derived columns (t, angle, dt, u_max, counters) exactly.
+fn assert_same_timeseries(straight: &Path, split: &Path) {
+    let ta = read_csv(&straight.join("timeseries.csv")).unwrap();
+    let tb = read_csv(&split.join("timeseries.csv")).unwrap();
+    assert_eq!(ta.header, tb.header);
+    assert_eq!(ta.rows.len(), tb.rows.len());
+    let mut worst: f64 = 0.0;
+    // Scale of a column: the largest magnitude in its group (all forces, all
+    // moments, both energies), so a component that is zero by symmetry
+    // (pure rounding noise) is judged against the loads it is noise of.
+    let group = |h: &str| {
+        h.chars()
+            .next()
+            .filter(|c| "FME".contains(*c) && h.len() > 1)
+    };
+    for c in 0..ta.header.len() {
+        let g = group(&ta.header[c]);
+        let scale = (0..ta.header.len())
+            .filter(|&k| k == c || (g.is_some() && group(&ta.header[k]) == g))
+            .flat_map(|k| ta.rows.iter().map(move |r| r[k].abs()))
+            .fold(0.0, f64::max);
+        for (ra, rb) in ta.rows.iter().zip(&tb.rows) {
+            assert!(
+                close(ra[c], rb[c], scale, 1e-12),
+                "column {}: {} vs {}",
+                ta.header[c],
+                ra[c],
+                rb[c]
+            );
+            if scale > 0.0 {
+                worst = worst.max((ra[c] - rb[c]).abs() / scale);
+            }
+        }
+    }
+    eprintln!("resume vs straight: worst relative difference in timeseries.csv {worst:.1e}");
+    for name in [
+        "t",
+        "angle_deg",
+        "dt",
+        "u_max",
+        "penetration",
+        "shifting_capped",
+    ] {
+        assert_eq!(ta.column(name), tb.column(name), "{name}");
+    }
 }
 
 #[test]
@@ -233,52 +295,7 @@ fn resume_equals_uninterrupted_run() {
         std::fs::read_to_string(straight.join("snapshots.pvd")).unwrap(),
         std::fs::read_to_string(split.join("snapshots.pvd")).unwrap()
     );
-    // Time series: same rows; loads and energies are parallel sums whose
-    // order may vary, so they agree to 1e-12 of each column's scale; the
-    // state-derived columns (t, angle, dt, u_max, counters) exactly.
-    let ta = read_csv(&straight.join("timeseries.csv")).unwrap();
-    let tb = read_csv(&split.join("timeseries.csv")).unwrap();
-    assert_eq!(ta.header, tb.header);
-    assert_eq!(ta.rows.len(), tb.rows.len());
-    let mut worst: f64 = 0.0;
-    // Scale of a column: the largest magnitude in its group (all forces, all
-    // moments, both energies), so a component that is zero by symmetry
-    // (pure rounding noise) is judged against the loads it is noise of.
-    let group = |h: &str| {
-        h.chars()
-            .next()
-            .filter(|c| "FME".contains(*c) && h.len() > 1)
-    };
-    for c in 0..ta.header.len() {
-        let g = group(&ta.header[c]);
-        let scale = (0..ta.header.len())
-            .filter(|&k| k == c || (g.is_some() && group(&ta.header[k]) == g))
-            .flat_map(|k| ta.rows.iter().map(move |r| r[k].abs()))
-            .fold(0.0, f64::max);
-        for (ra, rb) in ta.rows.iter().zip(&tb.rows) {
-            assert!(
-                close(ra[c], rb[c], scale, 1e-12),
-                "column {}: {} vs {}",
-                ta.header[c],
-                ra[c],
-                rb[c]
-            );
-            if scale > 0.0 {
-                worst = worst.max((ra[c] - rb[c]).abs() / scale);
-            }
-        }
-    }
-    eprintln!("resume vs straight: worst relative difference in timeseries.csv {worst:.1e}");
-    for name in [
-        "t",
-        "angle_deg",
-        "dt",
-        "u_max",
-        "penetration",
-        "shifting_capped",
-    ] {
-        assert_eq!(ta.column(name), tb.column(name), "{name}");
-    }
+    assert_same_timeseries(&straight, &split);
 }
 
 #[test]
