@@ -5,7 +5,7 @@ use clap::Args;
 use slosh_case::{Case, Scene};
 use slosh_run::output::RunReport;
 use slosh_run::progress::ProgressMode;
-use slosh_run::{run_case, RunOptions};
+use slosh_run::{run_case, run_case_on, RunOptions};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `slosh run`.
@@ -35,9 +35,80 @@ pub struct RunArgs {
     /// Wall-clock seconds between checkpoints (default: the scene's).
     #[arg(long)]
     pub checkpoint_interval: Option<f64>,
+    /// Backend: cpu (rayon), gpu (wgpu), or auto: the GPU when a hardware
+    /// adapter exists and the scene needs nothing the GPU backend lacks
+    /// (the energy audit, frozen positions), else the CPU.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "cpu", "gpu"])]
+    pub backend: String,
+    /// The GPU adapter whose name contains NAME (case-insensitive); see
+    /// `slosh run --list-adapters`.
+    #[arg(long, value_name = "NAME")]
+    pub adapter: Option<String>,
+    /// List the GPU adapters of this machine and exit.
+    #[arg(long)]
+    pub list_adapters: bool,
+}
+
+/// Which backend runs, and why (said on stderr before the run).
+fn choose_backend(a: &RunArgs, case: &Case) -> (bool, String) {
+    let s = &case.meta.scene;
+    let cpu_only = if s.output.energy_audit {
+        Some("the energy audit runs on the CPU backend")
+    } else if s.physics.freeze_positions {
+        Some("frozen positions run on the CPU backend")
+    } else {
+        None
+    };
+    match a.backend.as_str() {
+        "cpu" => (false, "cpu (asked for)".into()),
+        "gpu" => (true, "gpu (asked for)".into()),
+        _ => {
+            if let Some(why) = cpu_only {
+                return (false, format!("cpu ({why})"));
+            }
+            let adapters = slosh_gpu::list_adapters();
+            let named = a.adapter.as_deref().map(|n| n.to_lowercase());
+            let pick = adapters.iter().find(|ad| match &named {
+                Some(n) => ad.name.to_lowercase().contains(n),
+                None => !ad.software,
+            });
+            match pick {
+                Some(ad) => (true, format!("gpu ({}, {})", ad.name, ad.backend)),
+                None if adapters.is_empty() => (false, "cpu (no GPU adapter)".into()),
+                None => (
+                    false,
+                    format!(
+                        "cpu (only software adapters: {}; --backend gpu runs there, slowly)",
+                        adapters
+                            .iter()
+                            .map(|a| a.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                ),
+            }
+        }
+    }
 }
 
 pub fn run(a: RunArgs) -> Result<()> {
+    if a.list_adapters {
+        let all = slosh_gpu::list_adapters();
+        if all.is_empty() {
+            println!("no GPU adapter (install mesa-vulkan-drivers for lavapipe, a software one)");
+        }
+        for ad in all {
+            println!(
+                "{} ({}, {}{}), storage binding limit {} MiB",
+                ad.name,
+                ad.backend,
+                ad.device_type,
+                if ad.software { ", software" } else { "" },
+                ad.max_storage_binding >> 20
+            );
+        }
+        return Ok(());
+    }
     let progress = match a.progress.as_str() {
         "bar" => ProgressMode::Bar,
         "log" => ProgressMode::Log,
@@ -85,7 +156,18 @@ pub fn run(a: RunArgs) -> Result<()> {
             out_dir.display()
         );
     }
-    let report = run_case(&case, &case_dir, &opts)?;
+    let (gpu, why) = choose_backend(&a, &case);
+    if progress != ProgressMode::Quiet {
+        eprintln!("backend: {why}");
+    }
+    let report = if gpu {
+        if let Some(name) = &a.adapter {
+            std::env::set_var(slosh_gpu::sim::ADAPTER_ENV, name);
+        }
+        run_case_on::<slosh_gpu::GpuSimulation>(&case, &case_dir, &opts)?
+    } else {
+        run_case(&case, &case_dir, &opts)?
+    };
     println!("{}", summary_line(&report));
     println!("results: {}", out_dir.display());
     if !report.status.is_success() {

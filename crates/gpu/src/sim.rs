@@ -75,7 +75,7 @@ pub struct GpuSimulation {
     counters: GuardCounters,
     bounce: Loads,
     last_frame: Option<FrameState>,
-    pairs_per_pass: u64,
+    pairs_per_pass: Cell<u64>,
     pairs_total: u64,
 }
 
@@ -163,7 +163,7 @@ impl GpuSimulation {
             counters,
             bounce: Loads::default(),
             last_frame: None,
-            pairs_per_pass,
+            pairs_per_pass: Cell::new(pairs_per_pass),
             pairs_total: 0,
         })
     }
@@ -200,6 +200,7 @@ impl GpuSimulation {
             self.last_frame,
         )?;
         self.synced.set(true);
+        self.pairs_per_pass.set(host.pairs_per_pass());
         Ok(())
     }
 
@@ -364,7 +365,13 @@ impl GpuSimulation {
         self.t += dt;
         self.steps += 1;
         self.dt_last = dt;
-        let pairs = self.pairs_per_pass * (self.plan_fluid_passes() + 1);
+        if self.pairs_per_pass.get() == 0 {
+            // The pair count comes with each read-back of the state; the
+            // first step reads the neighbour counts once.
+            let nb = self.bufs.read_words(&self.gpu, "neighbour_count", self.n)?;
+            self.pairs_per_pass.set(nb.iter().map(|&k| k as u64).sum());
+        }
+        let pairs = self.pairs_per_pass.get() * (self.plan_fluid_passes() + 1);
         self.pairs_total += pairs;
         Ok(StepInfo {
             dt,
@@ -411,6 +418,10 @@ impl slosh_solver::Backend for GpuSimulation {
     }
     fn step(&mut self, frame: &dyn Fn(f64) -> FrameState) -> Result<StepInfo, SolverError> {
         GpuSimulation::step(self, frame)
+    }
+    fn device(&self) -> String {
+        let a = &self.gpu.adapter;
+        format!("{} ({}, {})", a.name, a.backend, a.device_type)
     }
     fn plan(&self) -> &Plan {
         &self.plan

@@ -296,6 +296,7 @@ fn run_report_json() {
         version: "0.1.0".into(),
         scene: "box".into(),
         backend: "cpu".into(),
+        device: "CPU".into(),
         status: RunStatus::Failed,
         cause: "density deviation 7.2 % > 5 %".into(),
         failure: Some(GuardTrip {

@@ -25,6 +25,8 @@ pub trait Backend: Sized {
     /// is returned as [`SolverError::Guard`].
     fn step(&mut self, frame: &dyn Fn(f64) -> FrameState) -> Result<StepInfo, SolverError>;
 
+    /// The device it runs on, in words (the GPU adapter, the CPU's threads).
+    fn device(&self) -> String;
     /// The plan of passes it runs.
     fn plan(&self) -> &Plan;
     /// Physical time (s).
@@ -65,6 +67,9 @@ impl Backend for crate::Simulation {
     }
     fn step(&mut self, frame: &dyn Fn(f64) -> FrameState) -> Result<StepInfo, SolverError> {
         crate::Simulation::step(self, frame)
+    }
+    fn device(&self) -> String {
+        format!("CPU, {} rayon threads", rayon::current_num_threads())
     }
     fn plan(&self) -> &Plan {
         crate::Simulation::plan(self)

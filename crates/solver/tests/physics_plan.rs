@@ -163,12 +163,33 @@ fn passes_read_only_their_declared_buffers() {
         }
         let loads = s.plan().pass(PassKind::Loads).unwrap().buffers();
         let only = full.subset(&loads);
-        assert_eq!(
-            s.loads_on(&only).unwrap(),
-            s.loads(),
-            "loads from the declared buffers ({extra})"
+        // The loads are parallel sums, whose order (and last bits) vary from
+        // call to call: equal to 1e-12 of the weight.
+        let close = |a: slosh_solver::Loads, b: slosh_solver::Loads, what: &str| {
+            let w = 9.81
+                * s.store()
+                    .get::<f32>(Buffer::Mass)
+                    .unwrap()
+                    .iter()
+                    .map(|&m| m as f64)
+                    .sum::<f64>();
+            for k in 0..3 {
+                assert!(
+                    (a.force[k] - b.force[k]).abs() < 1e-12 * w,
+                    "{what} force ({extra})"
+                );
+                assert!(
+                    (a.moment[k] - b.moment[k]).abs() < 1e-12 * w,
+                    "{what} moment ({extra})"
+                );
+            }
+        };
+        close(s.loads_on(&only).unwrap(), s.loads(), "wall loads");
+        close(
+            s.momentum_loads_on(&only).unwrap(),
+            s.momentum_loads(),
+            "fluid loads",
         );
-        assert_eq!(s.momentum_loads_on(&only).unwrap(), s.momentum_loads());
         if let Some(p) = s.plan().pass(PassKind::Probes) {
             let only = full.subset(&p.buffers());
             let v = s.probe_values_on(&only).unwrap();

@@ -225,6 +225,7 @@ fn new_report<B: Backend>(
         version: env!("CARGO_PKG_VERSION").into(),
         scene: case.meta.scene.name.clone(),
         backend: B::NAME.into(),
+        device: sim.device(),
         status: RunStatus::Running,
         cause: "running".into(),
         failure: None,

@@ -64,6 +64,9 @@ pub struct RunReport {
     /// The backend that ran it (`cpu`, `gpu`).
     #[serde(default)]
     pub backend: String,
+    /// The device it ran on (the GPU adapter, or the CPU's threads).
+    #[serde(default)]
+    pub device: String,
     /// Run state.
     pub status: RunStatus,
     /// One-line cause of the status.
