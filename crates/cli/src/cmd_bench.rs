@@ -23,6 +23,13 @@ pub struct BenchArgs {
     /// Particles across the depth of the seed's case for `step`.
     #[arg(long, default_value_t = 15.0)]
     pub particles_across_depth: f64,
+    /// Backend of `step`: cpu, gpu, or both (the same case on each, one
+    /// after the other, for a comparison in one run).
+    #[arg(long, default_value = "cpu", value_parser = ["cpu", "gpu", "both"])]
+    pub backend: String,
+    /// GPU adapter whose name contains NAME, for `--backend gpu|both`.
+    #[arg(long, value_name = "NAME")]
+    pub adapter: Option<String>,
     /// Print the figures as JSON.
     #[arg(long)]
     pub json: bool,
@@ -42,10 +49,16 @@ pub fn run(a: BenchArgs) -> Result<()> {
         figures.insert("seed".into(), bench_seed()?);
     }
     if all || a.which == "step" {
-        figures.insert(
-            "step".into(),
-            bench_step(a.particles_across_depth, a.steps)?,
-        );
+        let case = step_case(a.particles_across_depth)?;
+        if a.backend != "gpu" {
+            figures.insert("step".into(), bench_step(&case, a.steps)?);
+        }
+        if a.backend != "cpu" {
+            figures.insert(
+                "step_gpu".into(),
+                bench_step_gpu(&case, a.steps, a.adapter.as_deref())?,
+            );
+        }
     }
     let v = serde_json::Value::Object(figures);
     if a.json {
@@ -245,11 +258,60 @@ fn bench_seed() -> Result<serde_json::Value> {
     Ok(serde_json::Value::Object(out))
 }
 
-fn bench_step(n_depth: f64, steps: u64) -> Result<serde_json::Value> {
+/// The seed's tank (the default scene) at `n_depth` particles across.
+fn step_case(n_depth: f64) -> Result<slosh_case::Case> {
     let mut scene = slosh_case::Scene::default_scene();
     scene.resolution.particles_across_depth = Some(n_depth);
     scene.resolution.dr = None;
-    let (case, _) = slosh_seed::seed(&scene, std::path::Path::new("."))?;
+    Ok(slosh_seed::seed(&scene, std::path::Path::new("."))?.0)
+}
+
+/// The step on the GPU backend: particle-steps and pair interactions per
+/// second over `steps` steps after one warm-up step (the pass times need
+/// timestamp queries, not yet read).
+fn bench_step_gpu(
+    case: &slosh_case::Case,
+    steps: u64,
+    adapter: Option<&str>,
+) -> Result<serde_json::Value> {
+    use slosh_solver::Backend;
+    let law = slosh_solver::motion::MotionLaw::from_scene(
+        &case.meta.scene.motion,
+        std::path::Path::new("."),
+    )?;
+    let t0 = Instant::now();
+    let mut sim = slosh_gpu::GpuSimulation::new(case, adapter)?;
+    let setup = secs(t0);
+    let frame = |t: f64| law.frame(t);
+    let info = sim.step(&frame)?;
+    let t0 = Instant::now();
+    let mut pairs = 0u64;
+    for _ in 0..steps {
+        pairs += sim.step(&frame)?.pairs;
+    }
+    let t = secs(t0);
+    let n = case.meta.n_fluid as f64;
+    let ps = n * steps as f64 / t;
+    eprintln!(
+        "step (gpu, {}): {} particles, {} steps in {:.3} s: {:.3e} particle-steps/s, {:.3e} pair interactions/s (set-up {:.2} s, first dt {:.3e} s)",
+        sim.device(),
+        n,
+        steps,
+        t,
+        ps,
+        pairs as f64 / t,
+        setup,
+        info.dt
+    );
+    Ok(serde_json::json!({
+        "device": sim.device(), "particles": n, "steps": steps, "seconds": t,
+        "particle_steps_per_s": ps, "pair_interactions_per_s": pairs as f64 / t,
+        "setup_seconds": setup,
+    }))
+}
+
+fn bench_step(case: &slosh_case::Case, steps: u64) -> Result<serde_json::Value> {
+    let case = case.clone();
     let law = slosh_solver::motion::MotionLaw::from_scene(
         &case.meta.scene.motion,
         std::path::Path::new("."),
