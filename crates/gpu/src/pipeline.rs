@@ -292,7 +292,7 @@ impl PassPipeline {
 
 /// Parse and validate the composed WGSL with naga, so that an error names
 /// the pass's file and line rather than failing inside the driver.
-fn naga_check(code: &str, file: &str) -> Result<(), GpuError> {
+pub fn naga_check(code: &str, file: &str) -> Result<(), GpuError> {
     let module = wgpu::naga::front::wgsl::parse_str(code)
         .map_err(|e| GpuError::Shader(format!("{file}: {}", e.emit_to_string(code))))?;
     wgpu::naga::valid::Validator::new(

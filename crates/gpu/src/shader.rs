@@ -169,7 +169,11 @@ pub fn preprocess(src: &str, defines: &[&str], file: &str) -> Result<String, Gpu
         } else if t.starts_with("#endif") {
             stack.pop().ok_or_else(|| err("#endif without #if"))?;
         } else if on(&stack) {
-            out.push_str(line);
+            match neighbour_loop(t) {
+                Some(Ok(code)) => out.push_str(&code),
+                Some(Err(m)) => return Err(err(&m)),
+                None => out.push_str(line),
+            }
             out.push('\n');
         } else {
             // Keep line numbers: a blank line for each dropped one.
@@ -180,6 +184,60 @@ pub fn preprocess(src: &str, defines: &[&str], file: &str) -> Result<String, Gpu
         return Err(GpuError::Shader(format!("{file}: #if without #endif")));
     }
     Ok(out)
+}
+
+/// The neighbour loops every pass runs, written once (they mirror
+/// `slosh_solver::passes::{for_fluid_neighbours, for_fluid_near,
+/// for_wall_neighbours}` and run the CPU's order), as one-line directives
+/// whose body ends at `#end_neighbours`:
+///
+/// - `#fluid_neighbours(i, xi)`: every fluid particle `j != i` within the
+///   support of particle `i` at `xi`, with `r = r_j - xi` and `r2 = |r|^2`;
+/// - `#fluid_near(cell, x)`: every fluid particle `j` within the support of
+///   the point `x` in grid cell `cell`, with `r = x - r_j`;
+/// - `#wall_neighbours(cell, x)`: every element `b` within the support of
+///   `x` in cell `cell`, with `r = r_b - x`.
+fn neighbour_loop(t: &str) -> Option<Result<String, String>> {
+    let args = |name: &str| -> Option<Result<(String, String), String>> {
+        let rest = t.strip_prefix(name)?.trim();
+        let inner = rest.strip_prefix('(').and_then(|r| r.strip_suffix(')'));
+        Some(match inner.and_then(|a| a.split_once(',')) {
+            Some((a, b)) => Ok((a.trim().to_string(), b.trim().to_string())),
+            None => Err(format!("{name} takes two arguments: {name}(a, b)")),
+        })
+    };
+    let r2 = "let r2 = r.x * r.x + r.y * r.y + r.z * r.z;";
+    if t.starts_with("#end_neighbours") {
+        return Some(Ok("} } }".into()));
+    }
+    if let Some(a) = args("#fluid_neighbours") {
+        return Some(a.map(|(i, xi)| {
+            format!(
+                "for (var nbk = 0u; nbk < 9u; nbk++) {{ let nbr = fluid_range(cell[{i}], nbk); \
+                 for (var j = nbr.x; j < nbr.y; j++) {{ let r = position_at(j) - {xi}; {r2} \
+                 if (r2 < env.support2 && j != {i}) {{"
+            )
+        }));
+    }
+    if let Some(a) = args("#fluid_near") {
+        return Some(a.map(|(c, x)| {
+            format!(
+                "for (var nbk = 0u; nbk < 9u; nbk++) {{ let nbr = fluid_range({c}, nbk); \
+                 for (var j = nbr.x; j < nbr.y; j++) {{ let r = {x} - position_at(j); {r2} \
+                 if (r2 < env.support2) {{"
+            )
+        }));
+    }
+    if let Some(a) = args("#wall_neighbours") {
+        return Some(a.map(|(c, x)| {
+            format!(
+                "for (var nbk = 0u; nbk < 9u; nbk++) {{ let nbr = element_range({c}, nbk); \
+                 for (var b = nbr.x; b < nbr.y; b++) {{ let r = element_centroid(b) - {x}; {r2} \
+                 if (r2 < env.support2) {{"
+            )
+        }));
+    }
+    None
 }
 
 /// The whole source of a pass: the shared module, the bindings and the

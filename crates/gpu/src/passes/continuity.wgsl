@@ -27,29 +27,22 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
 #endif
     var div = 0.0;
     var dif = 0.0;
-    for (var k = 0u; k < 9u; k++) {
-        let range = fluid_range(cell[i], k);
-        for (var j = range.x; j < range.y; j++) {
-            let r = position_at(j) - xi;
-            let r2 = r.x * r.x + r.y * r.y + r.z * r.z;
-            if (r2 < env.support2 && j != i) {
-                let rho_j = env.rho0 + density[j];
-                let fv = kernel_f(sqrt(r2)) * mass[j] / rho_j;
-                div += c_dot(velocity_at(j) - ui, r) * fv;
+    #fluid_neighbours(i, xi)
+        let rho_j = env.rho0 + density[j];
+        let fv = kernel_f(sqrt(r2)) * mass[j] / rho_j;
+        div += c_dot(velocity_at(j) - ui, r) * fv;
 #if !DIFFUSION_NONE
-                var d = density[j] - drho_i;
+        var d = density[j] - drho_i;
 #if DIFFUSION_FULL
-                let gj = density_gradient_at(j);
-                d -= 0.5 * ((gi.x + gj.x) * r.x + (gi.y + gj.y) * r.y + (gi.z + gj.z) * r.z);
+        let gj = density_gradient_at(j);
+        d -= 0.5 * ((gi.x + gj.x) * r.x + (gi.y + gj.y) * r.y + (gi.z + gj.z) * r.z);
 #endif
 #if DIFFUSION_HYDROSTATIC
-                d -= c_dot(gh, r);
+        d -= c_dot(gh, r);
 #endif
-                dif += 2.0 * d * fv;
+        dif += 2.0 * d * fv;
 #endif
-            }
-        }
-    }
+    #end_neighbours
     let ew = wall_gradient_at(i);
     let compression = -rho_i * div;
     let compression_wall = 2.0 * rho_i * c_dot(ui, ew);

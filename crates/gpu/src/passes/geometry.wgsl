@@ -109,56 +109,49 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     }
     var volume = 0.0;
     var m = array<f32, 6>(0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    for (var k = 0u; k < 9u; k++) {
-        let range = element_range(cell[i], k);
-        for (var b = range.x; b < range.y; b++) {
-            let cb = element_centroid(b);
-            let r = cb - x;
-            let r2 = dot3(r, r);
-            if (r2 < env.support2) {
-                let n = element_normal(b);
-                let s = element_area(b);
-                let wk = kernel_w(sqrt(r2));
-                let ws = wk * s;
-                eg += ws * n;
+    #wall_neighbours(cell[i], x)
+        let cb = element_centroid(b);
+        let n = element_normal(b);
+        let s = element_area(b);
+        let wk = kernel_w(sqrt(r2));
+        let ws = wk * s;
+        eg += ws * n;
 #if SHIFTING
-                let q = wk * c.inv_w_dr;
-                let q2 = q * q;
-                gs += (ws * (1.0 + 0.2 * SHIFT_R * q2 * q2)) * n;
+        let q = wk * c.inv_w_dr;
+        let q2 = q * q;
+        gs += (ws * (1.0 + 0.2 * SHIFT_R * q2 * q2)) * n;
 #endif
-                let t = shepard_term_fast(x, cb, n, element_tangent(b), s, h);
-                shepard += t;
-                // The image's liquid ends at its own free surface.
-                let p_b = p_i + rho_i * dot3(g, r);
-                let wet = clamp(p_b * ramp + 0.5, 0.0, 1.0);
-                volume -= wet * t;
-                let wws = wet * ws;
-                image[0] += r.x * n.x * wws;
-                image[1] += r.y * n.y * wws;
-                image[2] += r.z * n.z * wws;
-                image[3] += 0.5 * (r.x * n.y + r.y * n.x) * wws;
-                image[4] += 0.5 * (r.x * n.z + r.z * n.x) * wws;
-                image[5] += 0.5 * (r.y * n.z + r.z * n.y) * wws;
-                // A_b n_b = wet [-t n + (r + (r . n) n) W s / 2] (|n| = 1).
-                let rn = dot3(r, n);
-                let wt = wet * t;
-                let an = -wt * n + 0.5 * (r + rn * n) * wws;
-                for (var a = 0u; a < 3u; a++) {
-                    for (var l = 0u; l < 3u; l++) {
-                        image[6u + 3u * a + l] += an[a] * n[l];
-                    }
-                }
-#if FREE_SURFACE
-                m[0] += r.x * n.x * ws;
-                m[1] += r.y * n.y * ws;
-                m[2] += r.z * n.z * ws;
-                m[3] += 0.5 * (r.x * n.y + r.y * n.x) * ws;
-                m[4] += 0.5 * (r.x * n.z + r.z * n.x) * ws;
-                m[5] += 0.5 * (r.y * n.z + r.z * n.y) * ws;
-#endif
+        let t = shepard_term_fast(x, cb, n, element_tangent(b), s, h);
+        shepard += t;
+        // The image's liquid ends at its own free surface.
+        let p_b = p_i + rho_i * dot3(g, r);
+        let wet = clamp(p_b * ramp + 0.5, 0.0, 1.0);
+        volume -= wet * t;
+        let wws = wet * ws;
+        image[0] += r.x * n.x * wws;
+        image[1] += r.y * n.y * wws;
+        image[2] += r.z * n.z * wws;
+        image[3] += 0.5 * (r.x * n.y + r.y * n.x) * wws;
+        image[4] += 0.5 * (r.x * n.z + r.z * n.x) * wws;
+        image[5] += 0.5 * (r.y * n.z + r.z * n.y) * wws;
+        // A_b n_b = wet [-t n + (r + (r . n) n) W s / 2] (|n| = 1).
+        let rn = dot3(r, n);
+        let wt = wet * t;
+        let an = -wt * n + 0.5 * (r + rn * n) * wws;
+        for (var a = 0u; a < 3u; a++) {
+            for (var l = 0u; l < 3u; l++) {
+                image[6u + 3u * a + l] += an[a] * n[l];
             }
         }
-    }
+#if FREE_SURFACE
+        m[0] += r.x * n.x * ws;
+        m[1] += r.y * n.y * ws;
+        m[2] += r.z * n.z * ws;
+        m[3] += 0.5 * (r.x * n.y + r.y * n.x) * ws;
+        m[4] += 0.5 * (r.x * n.z + r.z * n.x) * ws;
+        m[5] += 0.5 * (r.y * n.z + r.z * n.y) * ws;
+#endif
+    #end_neighbours
     for (var k = 0u; k < 3u; k++) {
         image[k] += volume;
     }

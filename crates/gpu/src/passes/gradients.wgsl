@@ -32,31 +32,24 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let h2 = h * h;
     var occupied = false;
 #endif
-    for (var k = 0u; k < 9u; k++) {
-        let range = fluid_range(cell[i], k);
-        for (var j = range.x; j < range.y; j++) {
-            let r = position_at(j) - xi;
-            let r2 = r.x * r.x + r.y * r.y + r.z * r.z;
-            if (r2 < env.support2 && j != i) {
-                let v = mass[j] / (env.rho0 + density[j]);
-                let fv = kernel_f(sqrt(r2)) * v;
-                gsum += ((density[j] - rhoi) * fv) * r;
+    #fluid_neighbours(i, xi)
+        let v = mass[j] / (env.rho0 + density[j]);
+        let fv = kernel_f(sqrt(r2)) * v;
+        gsum += ((density[j] - rhoi) * fv) * r;
 #if FREE_SURFACE
-                lsum += (-(lambda[j] - lam_i) * fv) * r;
-                if (candidate && !occupied) {
-                    if (r2 >= two_h2) {
-                        let d = position_at(j) - umbrella;
-                        occupied = gradients_dot(d, d) < h2;
-                    } else {
-                        // angle(r, n) < pi/4  <=>  r.n > |r| cos(pi/4)
-                        let rn = gradients_dot(r, n_c);
-                        occupied = rn > 0.0 && rn * rn > 0.5 * r2;
-                    }
-                }
-#endif
+        lsum += (-(lambda[j] - lam_i) * fv) * r;
+        if (candidate && !occupied) {
+            if (r2 >= two_h2) {
+                let d = position_at(j) - umbrella;
+                occupied = gradients_dot(d, d) < h2;
+            } else {
+                // angle(r, n) < pi/4  <=>  r.n > |r| cos(pi/4)
+                let rn = gradients_dot(r, n_c);
+                occupied = rn > 0.0 && rn * rn > 0.5 * r2;
             }
         }
-    }
+#endif
+    #end_neighbours
     let li = renormalisation_at(i);
     density_gradient_set(i, sym_mul(li, gsum));
 #if FREE_SURFACE

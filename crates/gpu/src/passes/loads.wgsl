@@ -17,16 +17,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let x = element_centroid(e);
     let ce = element_cell(e);
     var s = 0.0;
-    for (var k = 0u; k < 9u; k++) {
-        let range = fluid_range(ce, k);
-        for (var j = range.x; j < range.y; j++) {
-            let r = x - position_at(j);
-            let r2 = r.x * r.x + r.y * r.y + r.z * r.z;
-            if (r2 < env.support2) {
-                let v = mass[j] / (env.rho0 + density[j]);
-                s += env.c2 * density[j] * kernel_w(sqrt(r2)) * v;
-            }
-        }
-    }
+    #fluid_near(ce, x)
+        let v = mass[j] / (env.rho0 + density[j]);
+        s += env.c2 * density[j] * kernel_w(sqrt(r2)) * v;
+    #end_neighbours
     element_pressure[e] = env.p0 + 2.0 * s;
 }

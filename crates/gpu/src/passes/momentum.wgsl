@@ -60,47 +60,33 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     var tr = vec3<f32>(0.0);
 #endif
     var nb = 0u;
-    for (var k = 0u; k < 9u; k++) {
-        let range = fluid_range(cell[i], k);
-        for (var j = range.x; j < range.y; j++) {
-            let r = position_at(j) - xi;
-            let r2 = r.x * r.x + r.y * r.y + r.z * r.z;
-            if (r2 < env.support2 && j != i) {
-                nb += 1u;
-                let fv = kernel_f(sqrt(r2)) * mass[j] / (env.rho0 + density[j]);
-                let p_j = pressure(density[j]);
-                accp += ((p_i + p_j) * fv) * r;
-                let uj = velocity_at(j);
-                let du = uj - ui;
-                vis += (m_dot(du, r) / (r2 + h2_eps) * fv) * r;
+    #fluid_neighbours(i, xi)
+        nb += 1u;
+        let fv = kernel_f(sqrt(r2)) * mass[j] / (env.rho0 + density[j]);
+        let p_j = pressure(density[j]);
+        accp += ((p_i + p_j) * fv) * r;
+        let uj = velocity_at(j);
+        let du = uj - ui;
+        vis += (m_dot(du, r) / (r2 + h2_eps) * fv) * r;
 #if SURFACE_TENSION
-                col += fv * r;
-                let lr = sym_mul(li, r);
-                divn += m_dot(normal_at(j) - ni, lr) * fv;
+        col += fv * r;
+        let lr = sym_mul(li, r);
+        divn += m_dot(normal_at(j) - ni, lr) * fv;
 #endif
 #if SHIFTING
-                let a = m_dot(ldu, r) * fv;
-                tr += (uj - ui) * a;
+        let a = m_dot(ldu, r) * fv;
+        tr += (uj - ui) * a;
 #endif
-            }
-        }
-    }
+    #end_neighbours
     let ew = wall_gradient_at(i);
     let accw = (2.0 * p_i) * ew;
     var shear = vec3<f32>(0.0);
 #if NO_SLIP
     let ce = cell[i];
-    for (var k = 0u; k < 9u; k++) {
-        let range = element_range(ce, k);
-        for (var b = range.x; b < range.y; b++) {
-            let r = element_centroid(b) - xi;
-            let r2 = r.x * r.x + r.y * r.y + r.z * r.z;
-            if (r2 < env.support2) {
-                let ws = kernel_w(sqrt(r2)) * element_area(b);
-                shear += wall_shear(c.mu_wall, ui, element_normal(b), r, ws, env.dr);
-            }
-        }
-    }
+    #wall_neighbours(ce, xi)
+        let ws = kernel_w(sqrt(r2)) * element_area(b);
+        shear += wall_shear(c.mu_wall, ui, element_normal(b), r, ws, env.dr);
+    #end_neighbours
 #endif
     let inv_rho = 1.0 / rho_i;
     let g = frame_at(xi, ui);

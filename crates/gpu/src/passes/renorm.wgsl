@@ -13,24 +13,17 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let xi = position_at(i);
     var b = array<f32, 6>(0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     var nu = vec3<f32>(0.0);
-    for (var k = 0u; k < 9u; k++) {
-        let range = fluid_range(cell[i], k);
-        for (var j = range.x; j < range.y; j++) {
-            let r = position_at(j) - xi;
-            let r2 = r.x * r.x + r.y * r.y + r.z * r.z;
-            if (r2 < env.support2 && j != i) {
-                let v = mass[j] / (env.rho0 + density[j]);
-                let fv = kernel_f(sqrt(r2)) * v;
-                b[0] += r.x * r.x * fv;
-                b[1] += r.y * r.y * fv;
-                b[2] += r.z * r.z * fv;
-                b[3] += r.x * r.y * fv;
-                b[4] += r.x * r.z * fv;
-                b[5] += r.y * r.z * fv;
-                nu += fv * r;
-            }
-        }
-    }
+    #fluid_neighbours(i, xi)
+        let v = mass[j] / (env.rho0 + density[j]);
+        let fv = kernel_f(sqrt(r2)) * v;
+        b[0] += r.x * r.x * fv;
+        b[1] += r.y * r.y * fv;
+        b[2] += r.z * r.z * fv;
+        b[3] += r.x * r.y * fv;
+        b[4] += r.x * r.z * fv;
+        b[5] += r.y * r.z * fv;
+        nu += fv * r;
+    #end_neighbours
     // B ~ gamma I next to walls: the threshold is relative to tr(B) / 3.
     let t = (b[0] + b[1] + b[2]) / 3.0;
     renormalisation_set(i, sym_inverse_or_identity(b, MIN_DET * t * t * t));

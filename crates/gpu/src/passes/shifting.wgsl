@@ -32,25 +32,18 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
 #if SURFACE
     var near_surface = false;
 #endif
-    for (var k = 0u; k < 9u; k++) {
-        let range = fluid_range(cell[i], k);
-        for (var j = range.x; j < range.y; j++) {
-            let r = position_at(j) - xi;
-            let r2 = r.x * r.x + r.y * r.y + r.z * r.z;
-            if (r2 < env.support2 && j != i) {
-                let wf = shifting_w_f(sqrt(r2));
-                let q = wf.x * c.inv_w_dr;
-                let q2 = q * q;
-                let fv = wf.y * mass[j] / (env.rho0 + density[j]);
-                sum += ((1.0 + SHIFT_R * q2 * q2) * fv) * r;
+    #fluid_neighbours(i, xi)
+        let wf = shifting_w_f(sqrt(r2));
+        let q = wf.x * c.inv_w_dr;
+        let q2 = q * q;
+        let fv = wf.y * mass[j] / (env.rho0 + density[j]);
+        sum += ((1.0 + SHIFT_R * q2 * q2) * fv) * r;
 #if SURFACE
-                if (free_surface[j] != 0u) {
-                    near_surface = true;
-                }
-#endif
-            }
+        if (free_surface[j] != 0u) {
+            near_surface = true;
         }
-    }
+#endif
+    #end_neighbours
     var du = (-c.scale) * sum;
 #if SURFACE
     if (free_surface[i] != 0u) {
