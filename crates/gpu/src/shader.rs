@@ -196,7 +196,9 @@ pub fn preprocess(src: &str, defines: &[&str], file: &str) -> Result<String, Gpu
 /// - `#fluid_near(cell, x)`: every fluid particle `j` within the support of
 ///   the point `x` in grid cell `cell`, with `r = x - r_j`;
 /// - `#wall_neighbours(cell, x)`: every element `b` within the support of
-///   `x` in cell `cell`, with `r = r_b - x`.
+///   `x` in cell `cell`, with `r = r_b - x`;
+/// - `#entry(i, count)`: the pass's entry point, one invocation per item
+///   `i < count` (its body ends with the function's `}`).
 fn neighbour_loop(t: &str) -> Option<Result<String, String>> {
     let args = |name: &str| -> Option<Result<(String, String), String>> {
         let rest = t.strip_prefix(name)?.trim();
@@ -207,6 +209,18 @@ fn neighbour_loop(t: &str) -> Option<Result<String, String>> {
         })
     };
     let r2 = "let r2 = r.x * r.x + r.y * r.y + r.z * r.z;";
+    if let Some(a) = args("#entry") {
+        // The entry point over items 0..count, one invocation each, on a
+        // grid of up to two dimensions of workgroups.
+        let w = crate::pipeline::WORKGROUP;
+        return Some(a.map(|(i, count)| {
+            format!(
+                "@compute @workgroup_size({w}) fn main(@builtin(global_invocation_id) gid: vec3<u32>, \
+                 @builtin(num_workgroups) nw: vec3<u32>) {{ let {i} = gid.x + gid.y * nw.x * {w}u; \
+                 if ({i} >= {count}) {{ return; }}"
+            )
+        }));
+    }
     if t.starts_with("#end_neighbours") {
         return Some(Ok("} } }".into()));
     }

@@ -35,7 +35,12 @@ fn check(scene: &Scene) {
         }
         let code = compose(pass.wgsl, pass.file, pass.consts_wgsl, &b, &defines).unwrap();
         naga_check(&code, pass.file).unwrap_or_else(|e| panic!("{}: {e}", pass.file));
-        assert!(!code.contains("#fluid") && !code.contains("#wall") && !code.contains("#end_"));
+        assert!(
+            !code.contains("#fluid")
+                && !code.contains("#wall")
+                && !code.contains("#end_")
+                && !code.contains("#entry")
+        );
     }
 }
 

@@ -8,12 +8,7 @@ fn c_dot(a: vec3<f32>, b: vec3<f32>) -> f32 {
     return a.x * b.x + a.y * b.y + a.z * b.z;
 }
 
-@compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
-    let i = gid.x + gid.y * nw.x * 64u;
-    if (i >= env.n) {
-        return;
-    }
+#entry(i, env.n)
     let xi = position_at(i);
     let ui = velocity_at(i);
     let drho_i = density[i];

@@ -88,12 +88,7 @@ fn shepard_term_fast(x: vec3<f32>, centroid: vec3<f32>, normal: vec3<f32>, tange
     return shepard_term(x, centroid, normal, tangent, area, h);
 }
 
-@compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
-    let i = gid.x + gid.y * nw.x * 64u;
-    if (i >= env.n) {
-        return;
-    }
+#entry(i, env.n)
     let x = position_at(i);
     let h = env.h;
     let rho_i = env.rho0 + density[i];

@@ -1,12 +1,7 @@
 // Drift (slosh-solver passes/integrate.rs): rho += dt D and, with MOVE,
 // x += dt (u + s) (s the shifting velocity with SHIFTING).
 
-@compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
-    let i = gid.x + gid.y * nw.x * 64u;
-    if (i >= env.n) {
-        return;
-    }
+#entry(i, env.n)
     let dt = step_size[0];
 #if MOVE
     var v = velocity_at(i);

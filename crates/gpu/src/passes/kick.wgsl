@@ -13,12 +13,7 @@ fn dot3(a: vec3<f32>, b: vec3<f32>) -> f32 {
     return a.x * b.x + a.y * b.y + a.z * b.z;
 }
 
-@compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
-    let i = gid.x + gid.y * nw.x * 64u;
-    if (i >= env.n) {
-        return;
-    }
+#entry(i, env.n)
     let dt = step_size[0];
     var u = velocity_at(i);
     var a = acceleration_at(i);

@@ -8,12 +8,7 @@ fn element_cell(b: u32) -> u32 {
     return bitcast<u32>(elements[11u * b + 10u]);
 }
 
-@compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
-    let e = gid.x + gid.y * nw.x * 64u;
-    if (e >= env.n_elements) {
-        return;
-    }
+#entry(e, env.n_elements)
     let x = element_centroid(e);
     let ce = element_cell(e);
     var s = 0.0;

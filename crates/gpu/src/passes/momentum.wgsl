@@ -36,12 +36,7 @@ fn wall_image_acc(c2: f32, rho: f32, a: array<f32, 15>, grad_rho: vec3<f32>, g: 
     return vec3<f32>(-(c2 * ag.x + cv.x) / rho, -(c2 * ag.y + cv.y) / rho, -(c2 * ag.z + cv.z) / rho);
 }
 
-@compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
-    let i = gid.x + gid.y * nw.x * 64u;
-    if (i >= env.n) {
-        return;
-    }
+#entry(i, env.n)
     let xi = position_at(i);
     let ui = velocity_at(i);
     let rho_i = env.rho0 + density[i];

@@ -4,12 +4,7 @@
 
 const MIN_DET: f32 = 0.05;
 
-@compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
-    let i = gid.x + gid.y * nw.x * 64u;
-    if (i >= env.n) {
-        return;
-    }
+#entry(i, env.n)
     let xi = position_at(i);
     var b = array<f32, 6>(0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     var nu = vec3<f32>(0.0);

@@ -21,12 +21,7 @@ fn shifting_w_f(r: f32) -> vec2<f32> {
     return vec2<f32>(env.w_scale * t3 * t * (1.0 + 2.0 * q), env.f_scale * t3);
 }
 
-@compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
-    let i = gid.x + gid.y * nw.x * 64u;
-    if (i >= env.n) {
-        return;
-    }
+#entry(i, env.n)
     let xi = position_at(i);
     var sum = shift_wall_at(i);
 #if SURFACE
