@@ -14,8 +14,6 @@
 
 mod common;
 use common::*;
-use slosh_gpu::pipeline::{env_buffer, EnvUniform};
-use slosh_gpu::GpuBuffers;
 use slosh_solver::params::GAMMA_FLOOR;
 use slosh_solver::plan::{Buffer, PassKind};
 use slosh_solver::store::{Data, Store};
@@ -84,27 +82,15 @@ fn rel_error_of(got: &Data, want: &Data, width: usize, comps: &[usize]) -> (f64,
 fn run_both(gpu: &slosh_gpu::Gpu, sim: &mut Simulation) -> (Store, Vec<(Buffer, Data)>) {
     let kind = PassKind::Geometry;
     let store = sim.store().clone();
-    let mut reference = store.clone();
-    sim.run_pass_on(kind, &mut reference).unwrap();
-    let spec = sim.plan().pass(kind).unwrap().clone();
-    let bufs = GpuBuffers::upload(gpu, &store.subset(&spec.buffers())).unwrap();
-    let n = sim.n_particles();
-    let env = EnvUniform::new(
-        sim.params(),
-        sim.grid(),
-        &sim.frame_acc(),
-        n,
-        sim.n_elements(),
+    let (bufs, reference) = run_pair(
+        gpu,
+        sim,
+        &store,
+        kind,
+        slosh_gpu::passes::geometry::pass(sim.params()),
     );
-    let env = env_buffer(gpu, &env);
-    let pipe = slosh_gpu::passes::geometry::pass(sim.params())
-        .compile(gpu, sim.plan())
-        .unwrap();
-    let mut enc = gpu
-        .device
-        .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
-    pipe.dispatch(gpu, &mut enc, &env, &bufs, n as u32).unwrap();
-    gpu.queue.submit([enc.finish()]);
+    let spec = sim.plan().pass(kind).unwrap().clone();
+    let n = sim.n_particles();
     let got = spec
         .outputs
         .iter()

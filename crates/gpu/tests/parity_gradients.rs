@@ -7,8 +7,7 @@ mod common;
 use common::*;
 use slosh_case::scene::Switch;
 use slosh_case::{Case, Scene};
-use slosh_gpu::pipeline::{env_buffer, EnvUniform};
-use slosh_gpu::{Gpu, GpuBuffers};
+use slosh_gpu::Gpu;
 use slosh_solver::passes::gradients::{LAMBDA_INTERIOR, LAMBDA_SURFACE};
 use slosh_solver::plan::{Buffer, PassKind};
 use slosh_solver::Simulation;
@@ -29,27 +28,14 @@ fn cylinder(free_surface: Switch) -> Case {
 fn flag_mismatches(gpu: &Gpu, sim: &mut Simulation) -> usize {
     let kind = PassKind::Gradients;
     let store = sim.store().clone();
-    let mut reference = store.clone();
-    sim.run_pass_on(kind, &mut reference).unwrap();
-    let spec = sim.plan().pass(kind).unwrap().clone();
-    let bufs = GpuBuffers::upload(gpu, &store.subset(&spec.buffers())).unwrap();
-    let n = sim.n_particles();
-    let env = EnvUniform::new(
-        sim.params(),
-        sim.grid(),
-        &sim.frame_acc(),
-        n,
-        sim.n_elements(),
+    let (bufs, reference) = run_pair(
+        gpu,
+        sim,
+        &store,
+        kind,
+        slosh_gpu::passes::gradients::pass(sim.params()),
     );
-    let env = env_buffer(gpu, &env);
-    let pipe = slosh_gpu::passes::gradients::pass(sim.params())
-        .compile(gpu, sim.plan())
-        .unwrap();
-    let mut enc = gpu
-        .device
-        .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
-    pipe.dispatch(gpu, &mut enc, &env, &bufs, n as u32).unwrap();
-    gpu.queue.submit([enc.finish()]);
+    let n = sim.n_particles();
     let got = bufs.read(gpu, Buffer::FreeSurface, n).unwrap();
     let got = match got {
         slosh_solver::store::Data::U32(v) => v,

@@ -6,8 +6,7 @@
 
 mod common;
 use common::*;
-use slosh_gpu::pipeline::{env_buffer, EnvUniform};
-use slosh_gpu::{Gpu, GpuBuffers};
+use slosh_gpu::Gpu;
 use slosh_solver::kernel::Kernel;
 use slosh_solver::passes::shifting::Consts;
 use slosh_solver::plan::{Buffer, PassKind};
@@ -32,27 +31,14 @@ fn capped(du: &[[f32; 3]], cap: f32) -> usize {
 /// The pass on both backends from `store`: (GPU, CPU) shifting velocities.
 fn both(gpu: &Gpu, sim: &mut Simulation, store: &Store) -> (Vec<[f32; 3]>, Vec<[f32; 3]>) {
     let kind = PassKind::Shifting;
-    let mut reference = store.clone();
-    sim.run_pass_on(kind, &mut reference).unwrap();
-    let spec = sim.plan().pass(kind).unwrap().clone();
-    let bufs = GpuBuffers::upload(gpu, &store.subset(&spec.buffers())).unwrap();
-    let n = sim.n_particles();
-    let env = EnvUniform::new(
-        sim.params(),
-        sim.grid(),
-        &sim.frame_acc(),
-        n,
-        sim.n_elements(),
+    let (bufs, reference) = run_pair(
+        gpu,
+        sim,
+        store,
+        kind,
+        slosh_gpu::passes::shifting::pass(sim.params()),
     );
-    let env = env_buffer(gpu, &env);
-    let pipe = slosh_gpu::passes::shifting::pass(sim.params())
-        .compile(gpu, sim.plan())
-        .unwrap();
-    let mut enc = gpu
-        .device
-        .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
-    pipe.dispatch(gpu, &mut enc, &env, &bufs, n as u32).unwrap();
-    gpu.queue.submit([enc.finish()]);
+    let n = sim.n_particles();
     let got = match bufs.read(gpu, Buffer::Shifting, n).unwrap() {
         slosh_solver::store::Data::V3(v) => v,
         other => panic!("shifting read back as {other:?}"),

@@ -77,10 +77,16 @@ pub fn rel_error(gpu: &Data, cpu: &Data) -> f64 {
         / scale
 }
 
-/// Run `kind` on the device from the CPU's store and compare its outputs
-/// with the CPU pass on the same inputs.
-pub fn check_pass(gpu: &Gpu, sim: &mut Simulation, kind: PassKind, pass: slosh_gpu::passes::Pass) {
-    let store = sim.store().clone();
+/// The pass `kind` on the CPU and on the device from the buffers of
+/// `store` (the device gets only those its plan entry declares): the
+/// device's buffers after the pass, and the CPU's store after it.
+pub fn run_pair(
+    gpu: &Gpu,
+    sim: &mut Simulation,
+    store: &slosh_solver::store::Store,
+    kind: PassKind,
+    pass: slosh_gpu::passes::Pass,
+) -> (GpuBuffers, slosh_solver::store::Store) {
     let mut reference = store.clone();
     sim.run_pass_on(kind, &mut reference).unwrap();
     let spec = sim.plan().pass(kind).unwrap().clone();
@@ -100,6 +106,16 @@ pub fn check_pass(gpu: &Gpu, sim: &mut Simulation, kind: PassKind, pass: slosh_g
         .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
     pipe.dispatch(gpu, &mut enc, &env, &bufs, n as u32).unwrap();
     gpu.queue.submit([enc.finish()]);
+    (bufs, reference)
+}
+
+/// Run `kind` on the device from the CPU's store and compare its outputs
+/// with the CPU pass on the same inputs.
+pub fn check_pass(gpu: &Gpu, sim: &mut Simulation, kind: PassKind, pass: slosh_gpu::passes::Pass) {
+    let store = sim.store().clone();
+    let (bufs, reference) = run_pair(gpu, sim, &store, kind, pass);
+    let spec = sim.plan().pass(kind).unwrap().clone();
+    let n = sim.n_particles();
     for b in &spec.outputs {
         let got = bufs.read(gpu, *b, n).unwrap();
         let want = reference.data(*b).unwrap();
