@@ -290,8 +290,24 @@ fn bench_step_gpu(
         pairs += sim.step(&frame)?.pairs;
     }
     let t = secs(t0);
+    // The evaluation alone (geometry to momentum, and continuity), to
+    // split the step's time: the rest is the time step, kick, drift, sort,
+    // guards and the read-back.
+    let frame_now = law.frame(sim.time());
+    let t1 = Instant::now();
+    for _ in 0..steps {
+        sim.evaluate(&frame_now)?;
+        sim.gpu().wait()?;
+    }
+    let t_eval = secs(t1);
     let n = case.meta.n_fluid as f64;
     let ps = n * steps as f64 / t;
+    eprintln!(
+        "step (gpu): the evaluation passes are {:.0} % of the step ({:.1} of {:.1} ms)",
+        100.0 * t_eval / t,
+        1e3 * t_eval / steps as f64,
+        1e3 * t / steps as f64
+    );
     eprintln!(
         "step (gpu, {}): {} particles, {} steps in {:.3} s: {:.3e} particle-steps/s, {:.3e} pair interactions/s (set-up {:.2} s, first dt {:.3e} s)",
         sim.device(),
@@ -306,7 +322,7 @@ fn bench_step_gpu(
     Ok(serde_json::json!({
         "device": sim.device(), "particles": n, "steps": steps, "seconds": t,
         "particle_steps_per_s": ps, "pair_interactions_per_s": pairs as f64 / t,
-        "setup_seconds": setup,
+        "setup_seconds": setup, "evaluation_seconds": t_eval,
     }))
 }
 
