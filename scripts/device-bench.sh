@@ -32,7 +32,7 @@ say "commit: $(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
 command -v nvidia-smi >/dev/null && nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader | sed 's/^/gpu: /' | tee -a "$F"
 
 stage build 300 cargo build --release -p slosh-cli
-BIN=target/release/slosh
+BIN=${CARGO_TARGET_DIR:-target}/release/slosh
 $BIN run --list-adapters 2>/dev/null | sed 's/^/adapter: /' | tee -a "$F"
 
 stage parity 300 env SLOSH_REQUIRE_GPU=1 cargo test --release -p slosh-gpu -- --nocapture
