@@ -38,8 +38,15 @@ $BIN run --list-adapters 2>/dev/null | sed 's/^/adapter: /' | tee -a "$F"
 stage parity 300 env SLOSH_REQUIRE_GPU=1 cargo test --release -p slosh-gpu -- --nocapture
 grep -E "relative error|steps to t|test result" "$OUT/parity.log" | sed 's/^/parity: /' >> "$F"
 
+# On a software adapter (lavapipe) a GPU step at 30k particles takes
+# seconds: a few steps only, so that the stages finish.
+STEPS=${STEPS:-50}
+if ! $BIN run --list-adapters 2>/dev/null | grep -qv software; then
+    STEPS=${STEPS_SOFTWARE:-3}
+    say "note: no hardware adapter; $STEPS steps per benchmark on the software one"
+fi
 for n in 15 32 48; do
-    stage "bench-$n" 120 $BIN bench step --backend gpu --particles-across-depth "$n" --steps 50
+    stage "bench-$n" 120 $BIN bench step --backend gpu --particles-across-depth "$n" --steps "$STEPS"
     grep -E "^step" "$OUT/bench-$n.log" | sed "s/^/bench $n across: /" >> "$F"
 done
 stage bench-cpu-15 120 $BIN bench step --backend cpu --particles-across-depth 15 --steps 5
