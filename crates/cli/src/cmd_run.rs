@@ -66,26 +66,22 @@ fn choose_backend(a: &RunArgs, case: &Case) -> (bool, String) {
             if let Some(why) = cpu_only {
                 return (false, format!("cpu ({why})"));
             }
-            let adapters = slosh_gpu::list_adapters();
-            let named = a.adapter.as_deref().map(|n| n.to_lowercase());
-            let pick = adapters.iter().find(|ad| match &named {
-                Some(n) => ad.name.to_lowercase().contains(n),
-                None => !ad.software,
-            });
-            match pick {
+            match slosh_gpu::device::find_adapter(a.adapter.as_deref(), false) {
                 Some(ad) => (true, format!("gpu ({}, {})", ad.name, ad.backend)),
-                None if adapters.is_empty() => (false, "cpu (no GPU adapter)".into()),
-                None => (
-                    false,
-                    format!(
-                        "cpu (only software adapters: {}; --backend gpu runs there, slowly)",
-                        adapters
-                            .iter()
-                            .map(|a| a.name.as_str())
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ),
-                ),
+                None => {
+                    let adapters = slosh_gpu::list_adapters();
+                    if adapters.is_empty() {
+                        return (false, "cpu (no GPU adapter)".into());
+                    }
+                    let names: Vec<&str> = adapters.iter().map(|a| a.name.as_str()).collect();
+                    (
+                        false,
+                        format!(
+                            "cpu (only software adapters: {}; --backend gpu runs there, slowly)",
+                            names.join(", ")
+                        ),
+                    )
+                }
             }
         }
     }

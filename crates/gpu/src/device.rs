@@ -67,6 +67,33 @@ pub fn list_adapters() -> Vec<AdapterSummary> {
     adapters().iter().map(summary).collect()
 }
 
+/// The adapter whose name contains `name` (case-insensitive), else the
+/// first hardware adapter, else (with `software_ok`) the first one.
+fn choose<'a>(
+    all: &'a [wgpu::Adapter],
+    name: Option<&str>,
+    software_ok: bool,
+) -> Option<&'a wgpu::Adapter> {
+    match name {
+        Some(n) => {
+            let n = n.to_lowercase();
+            all.iter()
+                .find(|a| a.get_info().name.to_lowercase().contains(&n))
+        }
+        None => all
+            .iter()
+            .find(|a| !summary(a).software)
+            .or_else(|| all.first().filter(|_| software_ok)),
+    }
+}
+
+/// The adapter [`Gpu::open`] would take for `name`, without opening it; a
+/// software one only with `software_ok` (the `auto` backend asks for a
+/// hardware one).
+pub fn find_adapter(name: Option<&str>, software_ok: bool) -> Option<AdapterSummary> {
+    choose(&adapters(), name, software_ok).map(summary)
+}
+
 /// Whether this machine has a hardware adapter (the `auto` backend's test).
 pub fn has_hardware_adapter() -> bool {
     list_adapters().iter().any(|a| !a.software)
@@ -83,29 +110,20 @@ impl Gpu {
                 .collect::<Vec<_>>()
                 .join(", ")
         };
-        let chosen = match name {
-            Some(n) => {
-                let n = n.to_lowercase();
-                all.iter()
-                    .find(|a| a.get_info().name.to_lowercase().contains(&n))
-                    .ok_or_else(|| {
-                        GpuError::NoAdapter(format!(
-                            "no adapter's name contains {n:?} (adapters: {})",
-                            if all.is_empty() { "none".into() } else { names() }
-                        ))
-                    })?
-            }
-            None => all
-                .iter()
-                .find(|a| !summary(a).software)
-                .or_else(|| all.first())
-                .ok_or_else(|| {
-                    GpuError::NoAdapter(
-                        "no GPU adapter (and no software one: install mesa-vulkan-drivers for lavapipe)"
-                            .into(),
-                    )
-                })?,
-        };
+        let chosen =
+            choose(&all, name, true).ok_or_else(|| {
+                match name {
+            Some(n) => GpuError::NoAdapter(format!(
+                "no adapter's name contains {:?} (adapters: {})",
+                n.to_lowercase(),
+                if all.is_empty() { "none".into() } else { names() }
+            )),
+            None => GpuError::NoAdapter(
+                "no GPU adapter (and no software one: install mesa-vulkan-drivers for lavapipe)"
+                    .into(),
+            ),
+        }
+            })?;
         let adapter_limits = chosen.limits();
         let timestamps = chosen.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         let mut limits = wgpu::Limits::downlevel_defaults();

@@ -54,6 +54,7 @@ pub struct GpuSimulation {
     /// Whether the host mirror holds the device's current state.
     synced: Cell<bool>,
     plan: Plan,
+    params: slosh_solver::params::Params,
     gpu: Gpu,
     bufs: GpuBuffers,
     env: wgpu::Buffer,
@@ -144,6 +145,7 @@ impl GpuSimulation {
             host: RefCell::new(host),
             synced: Cell::new(true),
             plan,
+            params: p,
             gpu,
             bufs,
             env,
@@ -211,8 +213,7 @@ impl GpuSimulation {
     }
     /// Set the frame of the next evaluation.
     fn set_frame(&mut self, frame: &FrameState) {
-        let host = self.host.borrow();
-        let p = host.params();
+        let p = &self.params;
         let fr = FrameAcc::new(frame, p.gravity, p.pivot);
         let v4 = |v: [f32; 3]| [v[0], v[1], v[2], 0.0];
         self.env_u.g = v4(fr.g);
@@ -220,7 +221,6 @@ impl GpuSimulation {
         self.env_u.alpha = v4(fr.alpha);
         self.env_u.omega = v4(fr.omega);
         self.env_u.pivot = v4(fr.pivot);
-        drop(host);
         self.last_frame = Some(*frame);
         self.gpu
             .queue
@@ -317,9 +317,9 @@ impl GpuSimulation {
         self.gpu.queue.submit([enc.finish()]);
         self.synced.set(false);
         let words = reduce::read(&self.gpu, &self.bufs)?;
-        let p = self.plan_params();
+        let p = &self.params;
         let dt = f32::from_bits(words[reduce::DT]) as f64;
-        if let Some(cause) = collapsed(dt, &p) {
+        if let Some(cause) = collapsed(dt, p) {
             self.restore()?;
             self.synced.set(false);
             return Err(SolverError::Guard(GuardTrip {
@@ -331,7 +331,7 @@ impl GpuSimulation {
             }));
         }
         let report = GuardReport::from_words(&words);
-        if report.trip(&p, |k| k as u32).is_some() {
+        if report.trip(p, |k| k as u32).is_some() {
             // Tripped: the case-file ids and the worst position for the
             // message, then the state of the step's start.
             let id = self.bufs.read_words(&self.gpu, "id", self.n)?;
@@ -340,7 +340,7 @@ impl GpuSimulation {
                 _ => Vec::new(),
             };
             let (guard, cause, worst) = report
-                .trip(&p, |k| id.get(k).copied().unwrap_or(k as u32))
+                .trip(p, |k| id.get(k).copied().unwrap_or(k as u32))
                 .expect("tripped above");
             self.restore()?;
             return Err(SolverError::Guard(GuardTrip {
@@ -371,7 +371,7 @@ impl GpuSimulation {
             let nb = self.bufs.read_words(&self.gpu, "neighbour_count", self.n)?;
             self.pairs_per_pass.set(nb.iter().map(|&k| k as u64).sum());
         }
-        let pairs = self.pairs_per_pass.get() * (self.plan_fluid_passes() + 1);
+        let pairs = self.pairs_per_pass.get() * self.plan.fluid_loops();
         self.pairs_total += pairs;
         Ok(StepInfo {
             dt,
@@ -379,15 +379,6 @@ impl GpuSimulation {
             pairs,
             u_max: report.u_max,
         })
-    }
-
-    fn plan_params(&self) -> slosh_solver::params::Params {
-        self.host.borrow().params().clone()
-    }
-
-    /// Fluid loops of the evaluation (as the CPU counts its pairs).
-    fn plan_fluid_passes(&self) -> u64 {
-        3 + self.plan.has_pass(PassKind::Shifting) as u64
     }
 }
 

@@ -545,6 +545,22 @@ impl Plan {
         Ok(())
     }
 
+    /// Fluid-pair loops of one step (the evaluation's fluid passes and
+    /// continuity): what one fluid pass's pair count is multiplied by for
+    /// the step's pair interactions.
+    pub fn fluid_loops(&self) -> u64 {
+        use PassKind as K;
+        self.passes
+            .iter()
+            .filter(|p| {
+                matches!(
+                    p.kind,
+                    K::Renormalisation | K::Gradients | K::Shifting | K::Momentum | K::Continuity
+                )
+            })
+            .count() as u64
+    }
+
     /// Whether the plan has a pass of this kind.
     pub fn has_pass(&self, kind: PassKind) -> bool {
         self.passes

@@ -60,7 +60,6 @@ pub struct Simulation {
     potential_ref: f64,
     pairs_total: u64,
     last_frame: Option<FrameState>,
-    fluid_passes: u64,
 }
 
 impl Simulation {
@@ -123,8 +122,6 @@ impl Simulation {
         let walls = Walls::new(&case.boundary, &grid)?;
         let kernel = Kernel::new(params.h);
         let rho0 = params.rho0 as f32;
-        // Renormalisation, gradients and momentum always; shifting if on.
-        let fluid_passes = 3 + params.shifting as u64;
         let mut store = Store::allocate(&plan, n);
         store.put(Buffer::Position, fl.position.clone());
         if !fl.velocity.is_empty() {
@@ -157,7 +154,6 @@ impl Simulation {
             potential_ref: 0.0,
             pairs_total: 0,
             last_frame: None,
-            fluid_passes,
         };
         sim.potential_ref = sim.potential_world(&FrameState::at_rest(0.0));
         let p = &sim.ctx.params;
@@ -460,7 +456,7 @@ impl Simulation {
         self.counters.penetration += self.ctx.tally.penetration - pen0;
         self.counters.shifting_capped += self.ctx.tally.shifting_capped - cap0;
         let dt = self.store.get::<f64>(Buffer::StepSize)?[0];
-        let pairs = self.ctx.tally.pairs * (self.fluid_passes + 1);
+        let pairs = self.ctx.tally.pairs * self.plan.fluid_loops();
         let t_new = self.t + dt;
         let t1 = Instant::now();
         let tripped = self.check_guards();
