@@ -300,6 +300,29 @@ fn bench_step_gpu(
         sim.gpu().wait()?;
     }
     let t_eval = secs(t1);
+    let mut per_pass: std::collections::BTreeMap<String, f64> = Default::default();
+    let mut device_clock = false;
+    for _ in 0..steps {
+        let times = sim.evaluate_timed(&frame_now)?;
+        device_clock = times.device_clock;
+        for (kind, s) in times.passes {
+            let name = kind.map_or("neighbour list".into(), |k| format!("{k:?}").to_lowercase());
+            *per_pass.entry(name).or_default() += s / steps as f64;
+        }
+    }
+    eprintln!(
+        "step (gpu): pass times from the {} clock, neighbour list of {} entries per particle{}",
+        if device_clock { "device's" } else { "host's" },
+        sim.list_capacity(),
+        if sim.list_capacity() == 0 {
+            " (none: the sums walk the cells)"
+        } else {
+            ""
+        }
+    );
+    for (name, s) in &per_pass {
+        eprintln!("  {name:<16} {:8.2} ms per evaluation", 1e3 * s);
+    }
     let n = case.meta.n_fluid as f64;
     let ps = n * steps as f64 / t;
     eprintln!(
@@ -323,6 +346,8 @@ fn bench_step_gpu(
         "device": sim.device(), "particles": n, "steps": steps, "seconds": t,
         "particle_steps_per_s": ps, "pair_interactions_per_s": pairs as f64 / t,
         "setup_seconds": setup, "evaluation_seconds": t_eval,
+        "pass_seconds": per_pass, "pass_clock": if device_clock { "device" } else { "host" },
+        "neighbour_list_capacity": sim.list_capacity(),
     }))
 }
 

@@ -24,6 +24,7 @@ pub mod sort;
 pub use buffers::GpuBuffers;
 pub use device::{list_adapters, AdapterSummary, Gpu};
 pub use pipeline::{EnvUniform, PassPipeline};
+pub use sim::timing::PassTimes;
 pub use sim::GpuSimulation;
 
 /// What can go wrong on the GPU side.

@@ -16,7 +16,7 @@ pub const WORKGROUP: u32 = 64;
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 #[repr(C)]
 pub struct EnvUniform {
-    /// Particles, cells, elements, padding.
+    /// Particles, cells, elements, neighbour-list capacity (0: none).
     pub counts: [u32; 4],
     /// Cells per axis.
     pub dims: [u32; 4],
@@ -26,8 +26,10 @@ pub struct EnvUniform {
     pub kernel: [f32; 4],
     /// `(2h)^2, rho0, c0^2, p0`.
     pub fluid: [f32; 4],
-    /// `dr` and padding.
-    pub dr: [f32; 4],
+    /// `dr`.
+    pub dr: f32,
+    /// Strides of the neighbour list per particle and per entry, padding.
+    pub list_strides: [u32; 3],
     /// `R^T g`.
     pub g: [f32; 4],
     /// Pivot acceleration.
@@ -57,7 +59,8 @@ impl EnvUniform {
             ],
             kernel: [k.h, k.inv_h, k.w_scale, k.f_scale],
             fluid: [k.support2, p.rho0 as f32, (p.c0 * p.c0) as f32, p.p0 as f32],
-            dr: [p.dr as f32, 0.0, 0.0, 0.0],
+            dr: p.dr as f32,
+            list_strides: [0; 3],
             g: v4(fr.g),
             a0: v4(fr.a0),
             alpha: v4(fr.alpha),
@@ -247,6 +250,45 @@ impl PassPipeline {
         buffers: &[&wgpu::Buffer],
         items: u32,
     ) -> Result<(), GpuError> {
+        self.record(gpu, enc, env, buffers, items, None)
+    }
+
+    /// [`Self::dispatch`] with the device's clock written to queries
+    /// `2 k` and `2 k + 1` of `queries` at the pass's start and end (an
+    /// adapter with timestamp queries, [`Gpu::timestamps`]).
+    #[allow(clippy::too_many_arguments)]
+    pub fn dispatch_timed(
+        &self,
+        gpu: &Gpu,
+        enc: &mut wgpu::CommandEncoder,
+        env: &wgpu::Buffer,
+        bufs: &GpuBuffers,
+        items: u32,
+        queries: &wgpu::QuerySet,
+        k: u32,
+    ) -> Result<(), GpuError> {
+        let buffers = self
+            .bindings
+            .iter()
+            .map(|b| bufs.array(&b.name))
+            .collect::<Result<Vec<_>, _>>()?;
+        let ts = wgpu::ComputePassTimestampWrites {
+            query_set: queries,
+            beginning_of_pass_write_index: Some(2 * k),
+            end_of_pass_write_index: Some(2 * k + 1),
+        };
+        self.record(gpu, enc, env, &buffers, items, Some(ts))
+    }
+
+    fn record(
+        &self,
+        gpu: &Gpu,
+        enc: &mut wgpu::CommandEncoder,
+        env: &wgpu::Buffer,
+        buffers: &[&wgpu::Buffer],
+        items: u32,
+        timestamp_writes: Option<wgpu::ComputePassTimestampWrites>,
+    ) -> Result<(), GpuError> {
         if buffers.len() != self.bindings.len() {
             return Err(GpuError::Device(format!(
                 "pass {}: {} buffers for {} bindings",
@@ -281,7 +323,7 @@ impl PassPipeline {
         let (x, y) = (groups.min(max), groups.div_ceil(max));
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some(&self.label),
-            timestamp_writes: None,
+            timestamp_writes,
         });
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &group, &[]);

@@ -20,6 +20,10 @@ use slosh_solver::plan::Buffer;
 /// ranges and the environment uniform.
 pub const COMMON: &str = include_str!("wgsl/common.wgsl");
 
+/// The define under which `#fluid_neighbours` reads the neighbour list
+/// (an extra binding `neighbour_list`: the counts, then the indices).
+pub const NEIGHBOUR_LIST: &str = "NEIGHBOUR_LIST";
+
 /// Element type of a bound array.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Elem {
@@ -169,7 +173,7 @@ pub fn preprocess(src: &str, defines: &[&str], file: &str) -> Result<String, Gpu
         } else if t.starts_with("#endif") {
             stack.pop().ok_or_else(|| err("#endif without #if"))?;
         } else if on(&stack) {
-            match neighbour_loop(t) {
+            match neighbour_loop(t, defines.contains(&NEIGHBOUR_LIST)) {
                 Some(Ok(code)) => out.push_str(&code),
                 Some(Err(m)) => return Err(err(&m)),
                 None => out.push_str(line),
@@ -199,7 +203,12 @@ pub fn preprocess(src: &str, defines: &[&str], file: &str) -> Result<String, Gpu
 ///   `x` in cell `cell`, with `r = r_b - x`;
 /// - `#entry(i, count)`: the pass's entry point, one invocation per item
 ///   `i < count` (its body ends with the function's `}`).
-fn neighbour_loop(t: &str) -> Option<Result<String, String>> {
+///
+/// With `list` (the [`NEIGHBOUR_LIST`] define), `#fluid_neighbours` walks
+/// the step's neighbour list instead of the cells: the same `j`, in the
+/// same order, without testing the candidates again (see
+/// `passes/neighbours.rs`).
+fn neighbour_loop(t: &str, list: bool) -> Option<Result<String, String>> {
     let args = |name: &str| -> Option<Result<(String, String), String>> {
         let rest = t.strip_prefix(name)?.trim();
         let inner = rest.strip_prefix('(').and_then(|r| r.strip_suffix(')'));
@@ -225,6 +234,15 @@ fn neighbour_loop(t: &str) -> Option<Result<String, String>> {
         return Some(Ok("} } }".into()));
     }
     if let Some(a) = args("#fluid_neighbours") {
+        if list {
+            return Some(a.map(|(i, xi)| {
+                format!(
+                    "let nbc = min(neighbour_list[{i}], env.list_cap); \
+                     for (var nbq = 0u; nbq < nbc; nbq++) {{ let j = neighbour_list[env.n + {i} * env.list_stride_i + nbq * env.list_stride_k]; \
+                     {{ let r = position_at(j) - {xi}; {r2} {{"
+                )
+            }));
+        }
         return Some(a.map(|(i, xi)| {
             format!(
                 "for (var nbk = 0u; nbk < 9u; nbk++) {{ let nbr = fluid_range(cell[{i}], nbk); \

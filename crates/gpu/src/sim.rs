@@ -6,6 +6,7 @@
 
 use crate::passes::guards::{GuardReport, Guards};
 use crate::passes::kick::{bounce_out, Kick};
+use crate::passes::neighbours::{self, NeighbourList};
 use crate::passes::time_step::{collapsed, TimeStep};
 use crate::passes::{self, reduce, Pass};
 use crate::pipeline::{env_buffer, EnvUniform, PassPipeline};
@@ -24,6 +25,8 @@ use std::cell::{Cell, RefCell};
 /// Room for particles the wall bounce turns in one step, per particle
 /// (the bounce list; past it the loads of the bounce are incomplete).
 const BOUNCE_SHARE: usize = 64;
+
+pub mod timing;
 
 impl From<GpuError> for SolverError {
     fn from(e: GpuError) -> SolverError {
@@ -48,6 +51,44 @@ fn device_pass(kind: PassKind, p: &slosh_solver::params::Params) -> Result<Pass,
     })
 }
 
+/// The evaluation passes of `plan` in its order, and continuity, walking
+/// the neighbour list where `list` (the passes with a fluid sum).
+type FluidPasses = (Vec<(PassKind, PassPipeline)>, PassPipeline);
+fn compile_fluid_passes(
+    gpu: &Gpu,
+    plan: &Plan,
+    p: &slosh_solver::params::Params,
+    list: bool,
+) -> Result<FluidPasses, GpuError> {
+    let mut evaluation = Vec::new();
+    let mut continuity = None;
+    for spec in &plan.passes {
+        use PassKind as K;
+        if !matches!(
+            spec.kind,
+            K::Geometry
+                | K::Renormalisation
+                | K::Gradients
+                | K::Shifting
+                | K::Momentum
+                | K::Continuity
+        ) {
+            continue;
+        }
+        let pass = device_pass(spec.kind, p)?;
+        let (defines, extra) = neighbours::walking(list && pass.wgsl.contains("#fluid_neighbours"));
+        let pipe = reduce::compile_with(&pass, gpu, plan, &extra, &defines)?;
+        if spec.kind == K::Continuity {
+            continuity = Some(pipe);
+        } else {
+            evaluation.push((spec.kind, pipe));
+        }
+    }
+    let continuity = continuity
+        .ok_or_else(|| GpuError::Unsupported("the plan has no continuity pass".into()))?;
+    Ok((evaluation, continuity))
+}
+
 /// A simulation of one case on the device.
 pub struct GpuSimulation {
     host: RefCell<Simulation>,
@@ -59,6 +100,8 @@ pub struct GpuSimulation {
     bufs: GpuBuffers,
     env: wgpu::Buffer,
     env_u: EnvUniform,
+    /// The step's neighbour list, where it fits the adapter.
+    list: Option<NeighbourList>,
     /// The evaluation passes of the plan, in its order.
     evaluation: Vec<(PassKind, PassPipeline)>,
     continuity: PassPipeline,
@@ -90,30 +133,37 @@ impl GpuSimulation {
         Self::on(host, gpu)
     }
 
-    /// The host mirror's state on `gpu`.
+    /// The host mirror's state on `gpu`, with a neighbour list of the full
+    /// lattice's count and a margin (unless [`CELL_LOOP_ENV`] is set).
     pub fn on(host: Simulation, gpu: Gpu) -> Result<GpuSimulation, SolverError> {
+        let p = host.params();
+        let cap = neighbours::capacity_for(neighbours::lattice_count(2.0 * p.h, p.dr));
+        let cell_loop = std::env::var(CELL_LOOP_ENV).is_ok_and(|v| !v.is_empty() && v != "0");
+        Self::on_with(host, gpu, (!cell_loop).then_some(cap))
+    }
+
+    /// The host mirror's state on `gpu`, the fluid sums walking a
+    /// neighbour list of `list_cap` entries per particle to start with
+    /// (grown when a step needs more), or the cells with `None`.
+    pub fn on_with(
+        host: Simulation,
+        gpu: Gpu,
+        list_cap: Option<u32>,
+    ) -> Result<GpuSimulation, SolverError> {
         let plan = host.plan().clone();
         let p = host.params().clone();
         let n = host.n_particles();
-        let mut evaluation = Vec::new();
-        let mut continuity = None;
-        for spec in &plan.passes {
-            use PassKind as K;
-            match spec.kind {
-                K::Geometry | K::Renormalisation | K::Gradients | K::Shifting | K::Momentum => {
-                    let pipe = device_pass(spec.kind, &p)?.compile(&gpu, &plan)?;
-                    evaluation.push((spec.kind, pipe));
-                }
-                K::Continuity => {
-                    continuity = Some(device_pass(spec.kind, &p)?.compile(&gpu, &plan)?);
-                }
-                _ => {}
-            }
-        }
-        let continuity = continuity
-            .ok_or_else(|| SolverError::Plan("the plan has no continuity pass".into()))?;
+        let list = match list_cap {
+            Some(cap) => NeighbourList::new(&gpu, n, cap)?,
+            None => None,
+        };
+        let (evaluation, continuity) = compile_fluid_passes(&gpu, &plan, &p, list.is_some())?;
         let mut bufs = GpuBuffers::upload(&gpu, host.store())?;
-        let env_u = EnvUniform::new(&p, host.grid(), &host.frame_acc(), n, host.n_elements());
+        let mut env_u = EnvUniform::new(&p, host.grid(), &host.frame_acc(), n, host.n_elements());
+        if let Some(l) = &list {
+            l.prepare(&gpu, &mut bufs)?;
+            (env_u.counts[3], env_u.list_strides) = l.env();
+        }
         let env = env_buffer(&gpu, &env_u);
         let time_step = TimeStep::new(&gpu, &plan, &p)?;
         let kick = Kick::new(&gpu, &plan, &p, (n / BOUNCE_SHARE).max(64))?;
@@ -150,6 +200,7 @@ impl GpuSimulation {
             bufs,
             env,
             env_u,
+            list,
             evaluation,
             continuity,
             time_step,
@@ -212,7 +263,7 @@ impl GpuSimulation {
         Ok(self.host.borrow())
     }
     /// Set the frame of the next evaluation.
-    fn set_frame(&mut self, frame: &FrameState) {
+    pub(crate) fn set_frame(&mut self, frame: &FrameState) {
         let p = &self.params;
         let fr = FrameAcc::new(frame, p.gravity, p.pivot);
         let v4 = |v: [f32; 3]| [v[0], v[1], v[2], 0.0];
@@ -229,12 +280,15 @@ impl GpuSimulation {
 
     /// Record the evaluation passes (and continuity with `continuity`)
     /// into `enc`.
-    fn record_evaluation(
+    pub(crate) fn record_evaluation(
         &self,
         enc: &mut wgpu::CommandEncoder,
         continuity: bool,
     ) -> Result<(), GpuError> {
         let n = self.n as u32;
+        if let Some(l) = &self.list {
+            l.record(&self.gpu, enc, &self.env, &self.bufs)?;
+        }
         for (_, pipe) in &self.evaluation {
             pipe.dispatch(&self.gpu, enc, &self.env, &self.bufs, n)?;
         }
@@ -290,6 +344,31 @@ impl GpuSimulation {
         self.gpu.wait()
     }
 
+    /// A neighbour list for a largest count of `count`, or the cell loop
+    /// where a longer list would not fit the adapter.
+    fn grow_list(&mut self, count: u32) -> Result<(), GpuError> {
+        let cap = neighbours::capacity_for(count);
+        self.list = NeighbourList::new(&self.gpu, self.n, cap)?;
+        match &self.list {
+            Some(l) => l.prepare(&self.gpu, &mut self.bufs)?,
+            None => {
+                let (evaluation, continuity) =
+                    compile_fluid_passes(&self.gpu, &self.plan, &self.params, false)?;
+                self.evaluation = evaluation;
+                self.continuity = continuity;
+            }
+        }
+        (self.env_u.counts[3], self.env_u.list_strides) =
+            self.list.as_ref().map_or((0, [0; 3]), |l| l.env());
+        Ok(())
+    }
+
+    /// Entries per particle of the neighbour list (0: the passes walk the
+    /// cells).
+    pub fn list_capacity(&self) -> u32 {
+        self.list.as_ref().map_or(0, |l| l.cap())
+    }
+
     /// Advance one step on the device: the plan's passes in its order,
     /// then the guards; one read-back of the reductions (16 words, and the
     /// bounce list when the wall bounce acted).
@@ -317,6 +396,15 @@ impl GpuSimulation {
         self.gpu.queue.submit([enc.finish()]);
         self.synced.set(false);
         let words = reduce::read(&self.gpu, &self.bufs)?;
+        if let Some(l) = &self.list {
+            if words[reduce::LIST] > l.cap() {
+                // A particle had more neighbours than the list holds: the
+                // step is redone from its start with a longer list.
+                self.grow_list(words[reduce::LIST])?;
+                self.restore()?;
+                return self.step(frame);
+            }
+        }
         let p = &self.params;
         let dt = f32::from_bits(words[reduce::DT]) as f64;
         if let Some(cause) = collapsed(dt, p) {
@@ -381,6 +469,11 @@ impl GpuSimulation {
         })
     }
 }
+
+/// Environment variable that, set (and not `0`), makes the fluid sums of
+/// the GPU backend walk the cells instead of the step's neighbour list:
+/// the same results, for comparing the two in a benchmark.
+pub const CELL_LOOP_ENV: &str = "SLOSH_GPU_CELL_LOOP";
 
 /// Environment variable naming the adapter of the GPU backend (what
 /// `slosh run --adapter NAME` sets), read by [`Backend::start`].

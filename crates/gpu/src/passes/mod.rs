@@ -13,6 +13,7 @@ pub mod integrate;
 pub mod kick;
 pub mod loads;
 pub mod momentum;
+pub mod neighbours;
 pub mod reduce;
 pub mod renorm;
 pub mod shifting;

@@ -50,6 +50,9 @@ pub const NEIGHBOURS: usize = 9;
 pub const NEIGHBOURS_AT: usize = 10;
 /// Guards: max `|u|^2` after the step, f32 bits.
 pub const U2_AFTER: usize = 11;
+/// Neighbour list: the largest count of fluid neighbours (past the list's
+/// capacity, the step is redone with a longer list).
+pub const LIST: usize = 12;
 
 /// The inverse of the WGSL `float_key`.
 pub fn float_of_key(k: u32) -> f32 {
@@ -151,6 +154,7 @@ mod tests {
             ("NEIGHBOURS", NEIGHBOURS),
             ("NEIGHBOURS_AT", NEIGHBOURS_AT),
             ("U2_AFTER", U2_AFTER),
+            ("LIST", LIST),
         ] {
             let line = format!("const RED_{name}: u32 = {k}u;");
             assert!(crate::shader::COMMON.contains(&line), "{line}");

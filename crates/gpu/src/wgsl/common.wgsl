@@ -9,7 +9,8 @@ struct Env {
     n: u32,
     n_cells: u32,
     n_elements: u32,
-    pad0: u32,
+    // Entries per particle of the neighbour list (0: no list).
+    list_cap: u32,
     // Cells per axis (x fastest).
     dims: vec4<u32>,
     // Corner of cell (0, 0, 0) and 1 / cell size in w.
@@ -23,9 +24,11 @@ struct Env {
     c2: f32,
     p0: f32,
     dr: f32,
-    pad1: f32,
-    pad2: f32,
-    pad3: f32,
+    // Word k of particle i's neighbour list is at
+    // n + i * list_stride_i + k * list_stride_k (neighbours.rs).
+    list_stride_i: u32,
+    list_stride_k: u32,
+    pad1: u32,
     // Frame: R^T g, pivot acceleration, angular acceleration and velocity,
     // pivot (xyz; w unused).
     g: vec4<f32>,
@@ -273,6 +276,7 @@ const RED_RHO_AT: u32 = 8u;
 const RED_NEIGHBOURS: u32 = 9u;
 const RED_NEIGHBOURS_AT: u32 = 10u;
 const RED_U2_AFTER: u32 = 11u;
+const RED_LIST: u32 = 12u;
 // Not NaN or infinite, from the bits (compilers may assume floats finite).
 fn bits_finite(b: u32) -> bool { return (b & 0x7f800000u) != 0x7f800000u; }
 // Bits of |v| for atomicMax (they order as u32); NaN counts as 0.
