@@ -216,6 +216,11 @@ impl PassPipeline {
         })
     }
 
+    /// Replace the pass's constants (their size is fixed at creation).
+    pub fn write_consts(&self, gpu: &Gpu, bytes: &[u8]) {
+        gpu.queue.write_buffer(&self.consts, 0, bytes);
+    }
+
     /// The storage bindings, in binding order (plan buffers, then extras).
     pub fn bindings(&self) -> &[Binding] {
         &self.bindings
@@ -235,6 +240,29 @@ impl PassPipeline {
             .bindings
             .iter()
             .map(|b| bufs.array(&b.name))
+            .collect::<Result<Vec<_>, _>>()?;
+        self.dispatch_buffers(gpu, enc, env, &buffers, items)
+    }
+
+    /// [`Self::dispatch`] with the arrays named in `own` bound to the
+    /// given buffers instead of those of `bufs` (a pass's private output,
+    /// such as its partial sums).
+    pub fn dispatch_with(
+        &self,
+        gpu: &Gpu,
+        enc: &mut wgpu::CommandEncoder,
+        env: &wgpu::Buffer,
+        bufs: &GpuBuffers,
+        items: u32,
+        own: &[(&str, &wgpu::Buffer)],
+    ) -> Result<(), GpuError> {
+        let buffers = self
+            .bindings
+            .iter()
+            .map(|b| match own.iter().find(|(name, _)| *name == b.name) {
+                Some((_, buf)) => Ok(*buf),
+                None => bufs.array(&b.name),
+            })
             .collect::<Result<Vec<_>, _>>()?;
         self.dispatch_buffers(gpu, enc, env, &buffers, items)
     }

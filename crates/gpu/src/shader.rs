@@ -202,7 +202,10 @@ pub fn preprocess(src: &str, defines: &[&str], file: &str) -> Result<String, Gpu
 /// - `#wall_neighbours(cell, x)`: every element `b` within the support of
 ///   `x` in cell `cell`, with `r = r_b - x`;
 /// - `#entry(i, count)`: the pass's entry point, one invocation per item
-///   `i < count` (its body ends with the function's `}`).
+///   `i < count` (its body ends with the function's `}`);
+/// - `#entry_group(i, count)`: the same for a pass that sums over its
+///   workgroup (`PARTIALS` in `wgsl/common.wgsl`): no invocation returns
+///   early; `in_range` is `i < count`.
 ///
 /// With `list` (the [`NEIGHBOUR_LIST`] define), `#fluid_neighbours` walks
 /// the step's neighbour list instead of the cells: the same `j`, in the
@@ -218,6 +221,21 @@ fn neighbour_loop(t: &str, list: bool) -> Option<Result<String, String>> {
         })
     };
     let r2 = "let r2 = r.x * r.x + r.y * r.y + r.z * r.z;";
+    if let Some(a) = args("#entry_group") {
+        // The entry point of a pass that sums over its workgroup: every
+        // invocation runs (barriers need them all), `in_range` says whether
+        // it has an item, `li` and `wg` are its index in the workgroup and
+        // the workgroup's.
+        let w = crate::pipeline::WORKGROUP;
+        return Some(a.map(|(i, count)| {
+            format!(
+                "@compute @workgroup_size({w}) fn main(@builtin(global_invocation_id) gid: vec3<u32>, \
+                 @builtin(local_invocation_index) li: u32, @builtin(workgroup_id) wid: vec3<u32>, \
+                 @builtin(num_workgroups) nw: vec3<u32>) {{ let {i} = gid.x + gid.y * nw.x * {w}u; \
+                 let wg = wid.x + wid.y * nw.x; let in_range = {i} < {count};"
+            )
+        }));
+    }
     if let Some(a) = args("#entry") {
         // The entry point over items 0..count, one invocation each, on a
         // grid of up to two dimensions of workgroups.

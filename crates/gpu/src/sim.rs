@@ -26,6 +26,7 @@ use std::cell::{Cell, RefCell};
 /// (the bounce list; past it the loads of the bounce are incomplete).
 const BOUNCE_SHARE: usize = 64;
 
+pub mod row;
 pub mod timing;
 
 impl From<GpuError> for SolverError {
@@ -121,6 +122,10 @@ pub struct GpuSimulation {
     last_frame: Option<FrameState>,
     pairs_per_pass: Cell<u64>,
     pairs_total: u64,
+    /// The time-series row's passes.
+    row: row::RowPasses,
+    /// The start's potential energy (the host's), which the row subtracts.
+    potential_ref: f64,
 }
 
 impl GpuSimulation {
@@ -191,6 +196,8 @@ impl GpuSimulation {
         let (t, steps, dt_last, counters) =
             (host.time(), host.steps(), host.last_dt(), host.counters());
         let pairs_per_pass = host.pairs_per_pass();
+        let row = row::RowPasses::new(&gpu, &plan, &p, &mut bufs, n, host.n_elements())?;
+        let potential_ref = host.potential_reference();
         Ok(GpuSimulation {
             host: RefCell::new(host),
             synced: Cell::new(true),
@@ -218,6 +225,8 @@ impl GpuSimulation {
             last_frame: None,
             pairs_per_pass: Cell::new(pairs_per_pass),
             pairs_total: 0,
+            row,
+            potential_ref,
         })
     }
 
@@ -526,13 +535,18 @@ impl slosh_solver::Backend for GpuSimulation {
         self.counters
     }
     fn loads(&self) -> Loads {
-        self.mirrored().loads()
+        self.device_loads()
+            .unwrap_or_else(|e| panic!("GPU backend: the row's loads failed: {e}"))
+            .0
     }
     fn momentum_loads(&self) -> Loads {
-        self.mirrored().momentum_loads()
+        self.device_loads()
+            .unwrap_or_else(|e| panic!("GPU backend: the row's loads failed: {e}"))
+            .1
     }
     fn energies(&self, frame: &FrameState) -> Energies {
-        self.mirrored().energies(frame)
+        self.device_energies(frame)
+            .unwrap_or_else(|e| panic!("GPU backend: the row's energies failed: {e}"))
     }
     fn energy_audit(&self) -> Option<slosh_solver::audit::EnergyAudit> {
         None

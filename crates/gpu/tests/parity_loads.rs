@@ -25,11 +25,11 @@ fn element_pressures_match_the_cpu() {
         m,
     );
     let env = env_buffer(&gpu, &env);
-    let pass = ElementPressure::new(&gpu, sim.plan()).unwrap();
+    let pass = ElementPressure::new(&gpu, sim.plan(), m).unwrap();
     let mut enc = gpu
         .device
         .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
-    pass.dispatch(&gpu, &mut enc, &env, &bufs, m).unwrap();
+    pass.dispatch(&gpu, &mut enc, &env, &bufs).unwrap();
     gpu.queue.submit([enc.finish()]);
     let got = ElementPressure::read(&gpu, &bufs, m).unwrap();
     // The CPU's pairs are (case-file index, p); the device's array is in

@@ -17,10 +17,6 @@ const POINT_ELEMENT_SIDES: f32 = 4.0;
 // f32::MIN_POSITIVE.
 const MIN_POSITIVE: f32 = 1.17549435e-38;
 
-fn dot3(a: vec3<f32>, b: vec3<f32>) -> f32 {
-    return a.x * b.x + a.y * b.y + a.z * b.z;
-}
-
 fn cross3(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
 }

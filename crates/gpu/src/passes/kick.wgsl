@@ -9,10 +9,6 @@
 const BOUNCE_LATERAL: f32 = 0.75;
 const BOUNCE_WORDS: u32 = 11u;
 
-fn dot3(a: vec3<f32>, b: vec3<f32>) -> f32 {
-    return a.x * b.x + a.y * b.y + a.z * b.z;
-}
-
 #entry(i, env.n)
     let dt = step_size[0];
     var u = velocity_at(i);

@@ -5,11 +5,16 @@
 //! array [`ELEMENT_PRESSURE`] (in the cell-sorted order of the walls;
 //! `Walls::id` maps it to the case file's).
 //!
-//! That array is no plan buffer (the CPU backend keeps the pressures in a
-//! local of its loads), so it is bound by hand
+//! The same pass sums the pressure load `s_b p_b n_b` and its moment
+//! about the pivot per workgroup ([`crate::passes::partials`]), for the
+//! time-series row.
+//!
+//! Neither array is a plan buffer (the CPU backend keeps the pressures in a
+//! local of its loads), so they are bound by hand
 //! ([`PassPipeline::with_extra`]), and the pass binds only the inputs of
 //! the plan's `Loads` entry that the pressures read.
 
+use crate::passes::partials::{self, Partials};
 use crate::pipeline::{PassPipeline, PassSource};
 use crate::shader::{Binding, Elem};
 use crate::{Gpu, GpuBuffers, GpuError};
@@ -29,14 +34,19 @@ pub const INPUTS: [Buffer; 5] = [
 
 const FILE: &str = "passes/loads.wgsl";
 
-/// The compiled element-pressure pass.
+/// The compiled element-pressure pass, over `n_elements` elements.
 pub struct ElementPressure {
-    pipe: PassPipeline,
+    sums: Partials,
+    n_elements: usize,
 }
 
+/// Words per workgroup of the pressure load: force, moment.
+pub const WORDS: usize = 6;
+
 impl ElementPressure {
-    /// Compile it; its inputs must be declared by the plan's `Loads` pass.
-    pub fn new(gpu: &Gpu, plan: &Plan) -> Result<ElementPressure, GpuError> {
+    /// Compile it for `n_elements` elements; its inputs must be declared
+    /// by the plan's `Loads` pass.
+    pub fn new(gpu: &Gpu, plan: &Plan, n_elements: usize) -> Result<ElementPressure, GpuError> {
         let spec = plan
             .pass(PassKind::Loads)
             .ok_or_else(|| GpuError::Unsupported("the plan has no Loads pass".into()))?;
@@ -45,12 +55,15 @@ impl ElementPressure {
                 "the plan's Loads pass does not declare {b:?}"
             )));
         }
-        let extra = [Binding {
-            name: ELEMENT_PRESSURE.into(),
-            elem: Elem::F32,
-            comps: 1,
-            write: true,
-        }];
+        let extra = [
+            Binding {
+                name: ELEMENT_PRESSURE.into(),
+                elem: Elem::F32,
+                comps: 1,
+                write: true,
+            },
+            partials::binding(),
+        ];
         let pipe = PassPipeline::with_extra(
             gpu,
             &PassSource {
@@ -61,11 +74,19 @@ impl ElementPressure {
                 consts: &[0; 16],
                 inputs: &INPUTS,
                 outputs: &[],
-                defines: &[],
+                defines: &["PARTIALS"],
             },
             &extra,
         )?;
-        Ok(ElementPressure { pipe })
+        Ok(ElementPressure {
+            sums: Partials::new(gpu, pipe, n_elements, WORDS),
+            n_elements,
+        })
+    }
+
+    /// The per-workgroup sums of the pressure load.
+    pub fn sums(&self) -> &Partials {
+        &self.sums
     }
 
     /// Make sure `bufs` holds the output array for `n_elements` elements.
@@ -79,17 +100,19 @@ impl ElementPressure {
         Ok(())
     }
 
-    /// Record the pass over `n_elements` elements into `enc` (the output
-    /// array must exist: [`ElementPressure::prepare`]).
+    /// Record the pass into `enc` (the pressures' array must exist:
+    /// [`ElementPressure::prepare`]).
     pub fn dispatch(
         &self,
         gpu: &Gpu,
         enc: &mut wgpu::CommandEncoder,
         env: &wgpu::Buffer,
         bufs: &GpuBuffers,
-        n_elements: usize,
     ) -> Result<(), GpuError> {
-        self.pipe.dispatch(gpu, enc, env, bufs, n_elements as u32)
+        debug_assert!(bufs
+            .array(ELEMENT_PRESSURE)
+            .is_ok_and(|b| b.size() >= 4 * self.n_elements as u64));
+        self.sums.record(gpu, enc, env, bufs)
     }
 
     /// Read the pressures back (cell-sorted element order).

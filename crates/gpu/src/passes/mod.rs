@@ -6,6 +6,8 @@ use crate::{Gpu, GpuError};
 use slosh_solver::plan::{PassKind, Plan};
 
 pub mod continuity;
+pub mod energies;
+pub mod fluid_load;
 pub mod geometry;
 pub mod gradients;
 pub mod guards;
@@ -14,6 +16,7 @@ pub mod kick;
 pub mod loads;
 pub mod momentum;
 pub mod neighbours;
+pub mod partials;
 pub mod reduce;
 pub mod renorm;
 pub mod shifting;

@@ -7,35 +7,6 @@
 // Products and sums in the CPU's order (dot products written out, not the
 // builtin), so the two agree to rounding.
 
-fn m_dot(a: vec3<f32>, b: vec3<f32>) -> f32 {
-    return a.x * b.x + a.y * b.y + a.z * b.z;
-}
-
-#if NO_SLIP
-// Tangential wall shear times rho_i, -2 mu u_t W s / max(|r . n|, dr)
-// (momentum.rs, wall_shear).
-fn wall_shear(mu: f32, u: vec3<f32>, n: vec3<f32>, r: vec3<f32>, ws: f32, dr: f32) -> vec3<f32> {
-    let un = m_dot(u, n);
-    let d = max(abs(m_dot(r, n)), dr);
-    let k = -2.0 * mu * ws / d;
-    return vec3<f32>(k * (u.x - un * n.x), k * (u.y - un * n.y), k * (u.z - un * n.z));
-}
-#endif
-
-// The wall image's acceleration -[c0^2 A G + C (rho g - c0^2 G)] / rho
-// (momentum.rs, wall_image).
-fn wall_image_acc(c2: f32, rho: f32, a: array<f32, 15>, grad_rho: vec3<f32>, g: vec3<f32>) -> vec3<f32> {
-    let sym = array<f32, 6>(a[0], a[1], a[2], a[3], a[4], a[5]);
-    let ag = sym_mul(sym, grad_rho);
-    let v = vec3<f32>(rho * g.x - c2 * grad_rho.x, rho * g.y - c2 * grad_rho.y, rho * g.z - c2 * grad_rho.z);
-    let cv = vec3<f32>(
-        a[6] * v.x + a[7] * v.y + a[8] * v.z,
-        a[9] * v.x + a[10] * v.y + a[11] * v.z,
-        a[12] * v.x + a[13] * v.y + a[14] * v.z,
-    );
-    return vec3<f32>(-(c2 * ag.x + cv.x) / rho, -(c2 * ag.y + cv.y) / rho, -(c2 * ag.z + cv.z) / rho);
-}
-
 #entry(i, env.n)
     let xi = position_at(i);
     let ui = velocity_at(i);
@@ -62,14 +33,14 @@ fn wall_image_acc(c2: f32, rho: f32, a: array<f32, 15>, grad_rho: vec3<f32>, g: 
         accp += ((p_i + p_j) * fv) * r;
         let uj = velocity_at(j);
         let du = uj - ui;
-        vis += (m_dot(du, r) / (r2 + h2_eps) * fv) * r;
+        vis += (dot3(du, r) / (r2 + h2_eps) * fv) * r;
 #if SURFACE_TENSION
         col += fv * r;
         let lr = sym_mul(li, r);
-        divn += m_dot(normal_at(j) - ni, lr) * fv;
+        divn += dot3(normal_at(j) - ni, lr) * fv;
 #endif
 #if SHIFTING
-        let a = m_dot(ldu, r) * fv;
+        let a = dot3(ldu, r) * fv;
         tr += (uj - ui) * a;
 #endif
     #end_neighbours
@@ -90,7 +61,7 @@ fn wall_image_acc(c2: f32, rho: f32, a: array<f32, 15>, grad_rho: vec3<f32>, g: 
     var acc = g - (accp + accw) * inv_rho + a_w + a_vis;
 #if SURFACE_TENSION
     let cc = col + ew;
-    acc += (-c.sigma * inv_rho * divn * sqrt(m_dot(cc, cc))) * ni;
+    acc += (-c.sigma * inv_rho * divn * sqrt(dot3(cc, cc))) * ni;
 #endif
 #if SHIFTING
     acc += tr;

@@ -48,20 +48,12 @@ impl GpuSimulation {
         Ok(out)
     }
 
-    fn encoder(&self) -> wgpu::CommandEncoder {
-        self.gpu
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("timed"),
-            })
-    }
-
     fn host_times(&self) -> Result<PassTimes, GpuError> {
         let n = self.n as u32;
         let mut passes = Vec::new();
         for (kind, pipe, list) in self.timed_passes() {
             let t0 = Instant::now();
-            let mut enc = self.encoder();
+            let mut enc = self.encoder("timed");
             if list {
                 reduce::clear(&mut enc, &self.bufs, reduce::LIST, 1)?;
             }
@@ -98,7 +90,7 @@ impl GpuSimulation {
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let mut enc = self.encoder();
+        let mut enc = self.encoder("timed");
         for (k, (_, pipe, list)) in all.iter().enumerate() {
             if *list {
                 reduce::clear(&mut enc, &self.bufs, reduce::LIST, 1)?;

@@ -193,6 +193,35 @@ fn sym_min_eigenvalue(a: array<f32, 6>) -> f32 {
     return q + 2.0 * p * cos_accurate(phi + 2.0 * PI / 3.0);
 }
 
+// a . b written out in the CPU's order (not the builtin), so that the
+// backends agree to rounding.
+fn dot3(a: vec3<f32>, b: vec3<f32>) -> f32 {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+
+// Tangential wall shear times rho_i, -2 mu u_t W s / max(|r . n|, dr)
+// (momentum.rs, wall_shear; also in the loads).
+fn wall_shear(mu: f32, u: vec3<f32>, n: vec3<f32>, r: vec3<f32>, ws: f32, dr: f32) -> vec3<f32> {
+    let un = dot3(u, n);
+    let d = max(abs(dot3(r, n)), dr);
+    let k = -2.0 * mu * ws / d;
+    return vec3<f32>(k * (u.x - un * n.x), k * (u.y - un * n.y), k * (u.z - un * n.z));
+}
+
+// The wall image's acceleration -[c0^2 A G + C (rho g - c0^2 G)] / rho
+// (momentum.rs, wall_image; also in the loads).
+fn wall_image_acc(c2: f32, rho: f32, a: array<f32, 15>, grad_rho: vec3<f32>, g: vec3<f32>) -> vec3<f32> {
+    let sym = array<f32, 6>(a[0], a[1], a[2], a[3], a[4], a[5]);
+    let ag = sym_mul(sym, grad_rho);
+    let v = vec3<f32>(rho * g.x - c2 * grad_rho.x, rho * g.y - c2 * grad_rho.y, rho * g.z - c2 * grad_rho.z);
+    let cv = vec3<f32>(
+        a[6] * v.x + a[7] * v.y + a[8] * v.z,
+        a[9] * v.x + a[10] * v.y + a[11] * v.z,
+        a[12] * v.x + a[13] * v.y + a[14] * v.z,
+    );
+    return vec3<f32>(-(c2 * ag.x + cv.x) / rho, -(c2 * ag.y + cv.y) / rho, -(c2 * ag.z + cv.z) / rho);
+}
+
 // The frame's body force at x for the relative velocity u (FrameAcc::at).
 fn frame_at(x: vec3<f32>, u: vec3<f32>) -> vec3<f32> {
     let r = x - env.pivot.xyz;
@@ -289,3 +318,34 @@ fn float_key(v: f32) -> u32 {
     let b = bitcast<u32>(v);
     return select(~b, b | 0x80000000u, (b & 0x80000000u) == 0u);
 }
+
+#if PARTIALS
+// ---- per-workgroup partial sums (the time-series row: loads, energies).
+// Each invocation puts PARTIAL_WORDS values in wg_partial; the tree below
+// sums them in a fixed order and the first invocation writes the
+// workgroup's sums to row_partials[PARTIAL_WORDS * wg + k], which the host
+// adds in f64 in workgroup order: deterministic, and as accurate as f64
+// sums of 64-term f32 partials.
+var<workgroup> wg_partial: array<f32, 768>;
+
+fn partial_put(li: u32, k: u32, v: f32) {
+    wg_partial[PARTIAL_WORDS * li + k] = v;
+}
+
+fn partial_reduce(li: u32, wg: u32) {
+    workgroupBarrier();
+    for (var s = 32u; s > 0u; s = s >> 1u) {
+        if (li < s) {
+            for (var k = 0u; k < PARTIAL_WORDS; k++) {
+                wg_partial[PARTIAL_WORDS * li + k] += wg_partial[PARTIAL_WORDS * (li + s) + k];
+            }
+        }
+        workgroupBarrier();
+    }
+    if (li == 0u) {
+        for (var k = 0u; k < PARTIAL_WORDS; k++) {
+            row_partials[PARTIAL_WORDS * wg + k] = wg_partial[k];
+        }
+    }
+}
+#endif

@@ -130,6 +130,12 @@ impl Simulation {
         Ok(Loads { force, moment })
     }
 
+    /// The potential energy of the start (world frame, at rest), which
+    /// [`Simulation::energies`] subtracts.
+    pub fn potential_reference(&self) -> f64 {
+        self.potential_ref
+    }
+
     pub(super) fn potential_world(&self, frame: &FrameState) -> f64 {
         let p = &self.ctx.params;
         let r = frame.rotation;

@@ -257,3 +257,55 @@ pub fn print_tenths(name: &str, v: &[f64]) {
         .collect();
     eprintln!("{name} by tenths: {tenths:?}");
 }
+
+/// Frequency of the best least-squares fit `a cos(w t) + b sin(w t) + c + e t`
+/// over a fine scan of `w` (a fine DFT with a trend removed; two periods are
+/// enough, where an FFT bin would be too coarse).
+#[allow(clippy::needless_range_loop)]
+pub fn fitted_omega(t: &[f64], y: &[f64], lo: f64, hi: f64) -> f64 {
+    let mut best = (f64::MAX, lo);
+    let n = 4000;
+    for k in 0..=n {
+        let w = lo + (hi - lo) * k as f64 / n as f64;
+        // Normal equations of the 4-parameter linear fit.
+        let mut m = [[0.0f64; 5]; 4];
+        for (&ti, &yi) in t.iter().zip(y) {
+            let f = [(w * ti).cos(), (w * ti).sin(), 1.0, ti];
+            for r in 0..4 {
+                for c in 0..4 {
+                    m[r][c] += f[r] * f[c];
+                }
+                m[r][4] += f[r] * yi;
+            }
+        }
+        // Gaussian elimination.
+        for p in 0..4 {
+            let piv = m[p][p];
+            for c in p..5 {
+                m[p][c] /= piv;
+            }
+            for r in 0..4 {
+                if r != p {
+                    let f = m[r][p];
+                    for c in p..5 {
+                        m[r][c] -= f * m[p][c];
+                    }
+                }
+            }
+        }
+        let coef = [m[0][4], m[1][4], m[2][4], m[3][4]];
+        let res: f64 = t
+            .iter()
+            .zip(y)
+            .map(|(&ti, &yi)| {
+                let f =
+                    coef[0] * (w * ti).cos() + coef[1] * (w * ti).sin() + coef[2] + coef[3] * ti;
+                (yi - f).powi(2)
+            })
+            .sum();
+        if res < best.0 {
+            best = (res, w);
+        }
+    }
+    best.1
+}
