@@ -36,7 +36,7 @@ BIN=${CARGO_TARGET_DIR:-target}/release/slosh
 $BIN run --list-adapters 2>/dev/null | sed 's/^/adapter: /' | tee -a "$F"
 
 stage parity 300 env SLOSH_REQUIRE_GPU=1 cargo test --release -p slosh-gpu -- --nocapture
-grep -E "relative error|steps to t|test result" "$OUT/parity.log" | sed 's/^/parity: /' >> "$F"
+grep -E "relative error|steps to t|test result|still box|sloshing box|list from|wall load|panicked" "$OUT/parity.log" | sed 's/^/parity: /' >> "$F"
 
 # On a software adapter (lavapipe) a GPU step at 30k particles takes
 # seconds: a few steps only, so that the stages finish.
@@ -47,7 +47,7 @@ if ! $BIN run --list-adapters 2>/dev/null | grep -qv software; then
 fi
 for n in 15 32 48; do
     stage "bench-$n" 120 $BIN bench step --backend gpu --particles-across-depth "$n" --steps "$STEPS"
-    grep -E "^step" "$OUT/bench-$n.log" | sed "s/^/bench $n across: /" >> "$F"
+    grep -E "^step|ms per evaluation" "$OUT/bench-$n.log" | sed "s/^/bench $n across: /" >> "$F"
 done
 stage bench-cpu-15 120 $BIN bench step --backend cpu --particles-across-depth 15 --steps 5
 grep -E "^step:" "$OUT/bench-cpu-15.log" | sed 's/^/bench 15 across: /' >> "$F"
