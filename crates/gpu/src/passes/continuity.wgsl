@@ -4,10 +4,6 @@
 // with the δ term's form one of DIFFUSION_NONE / SIMPLE / FULL (reads G) /
 // HYDROSTATIC. Products and sums in the CPU's order.
 
-fn c_dot(a: vec3<f32>, b: vec3<f32>) -> f32 {
-    return a.x * b.x + a.y * b.y + a.z * b.z;
-}
-
 #entry(i, env.n)
     let xi = position_at(i);
     let ui = velocity_at(i);
@@ -25,7 +21,7 @@ fn c_dot(a: vec3<f32>, b: vec3<f32>) -> f32 {
     #fluid_neighbours(i, xi)
         let rho_j = env.rho0 + density[j];
         let fv = kernel_f(sqrt(r2)) * mass[j] / rho_j;
-        div += c_dot(velocity_at(j) - ui, r) * fv;
+        div += dot3(velocity_at(j) - ui, r) * fv;
 #if !DIFFUSION_NONE
         var d = density[j] - drho_i;
 #if DIFFUSION_FULL
@@ -33,20 +29,20 @@ fn c_dot(a: vec3<f32>, b: vec3<f32>) -> f32 {
         d -= 0.5 * ((gi.x + gj.x) * r.x + (gi.y + gj.y) * r.y + (gi.z + gj.z) * r.z);
 #endif
 #if DIFFUSION_HYDROSTATIC
-        d -= c_dot(gh, r);
+        d -= dot3(gh, r);
 #endif
         dif += 2.0 * d * fv;
 #endif
     #end_neighbours
     let ew = wall_gradient_at(i);
     let compression = -rho_i * div;
-    let compression_wall = 2.0 * rho_i * c_dot(ui, ew);
+    let compression_wall = 2.0 * rho_i * dot3(ui, ew);
     var rate = compression + compression_wall;
 #if !DIFFUSION_NONE
     rate += c.delta_h_c0 * dif;
 #endif
 #if SHIFTING
-    rate += c_dot(shifting_at(i), density_gradient_at(i));
+    rate += dot3(shifting_at(i), density_gradient_at(i));
 #endif
     density_rate[i] = rate;
 }

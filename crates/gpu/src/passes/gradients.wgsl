@@ -8,10 +8,6 @@ const LAMBDA_SURFACE: f32 = 0.2;
 const LAMBDA_INTERIOR: f32 = 0.75;
 
 // a . b summed left to right, as the CPU's dot.
-fn gradients_dot(a: vec3<f32>, b: vec3<f32>) -> f32 {
-    return a.x * b.x + a.y * b.y + a.z * b.z;
-}
-
 #entry(i, env.n)
     let xi = position_at(i);
     let rhoi = density[i];
@@ -36,10 +32,10 @@ fn gradients_dot(a: vec3<f32>, b: vec3<f32>) -> f32 {
         if (candidate && !occupied) {
             if (r2 >= two_h2) {
                 let d = position_at(j) - umbrella;
-                occupied = gradients_dot(d, d) < h2;
+                occupied = dot3(d, d) < h2;
             } else {
                 // angle(r, n) < pi/4  <=>  r.n > |r| cos(pi/4)
-                let rn = gradients_dot(r, n_c);
+                let rn = dot3(r, n_c);
                 occupied = rn > 0.0 && rn * rn > 0.5 * r2;
             }
         }
@@ -53,14 +49,14 @@ fn gradients_dot(a: vec3<f32>, b: vec3<f32>) -> f32 {
     // normal, or its normal faces a wall (within 45 degrees of the wall
     // sum's direction).
     let w = wall_gradient_at(i);
-    let wn = gradients_dot(w, n_c);
-    let faces_wall = wn > 0.0 && wn * wn > 0.5 * gradients_dot(w, w);
+    let wn = dot3(w, n_c);
+    let faces_wall = wn > 0.0 && wn * wn > 0.5 * dot3(w, w);
     let candidate_free = candidate && any(n_c != vec3<f32>(0.0)) && !occupied && !faces_wall;
     free_surface[i] = select(0u, 1u, lam_i <= LAMBDA_SURFACE || candidate_free);
 #endif
 #if NORMALS
     let g = sym_mul(li, lsum);
-    let gn = sqrt(gradients_dot(g, g));
+    let gn = sqrt(dot3(g, g));
     // |grad lambda| ~ 1/h across the surface layer; below 1e-3 / h the
     // direction is noise.
     var nrm = vec3<f32>(0.0);

@@ -7,10 +7,6 @@
 const SHIFT_R: f32 = 0.2;
 
 // a . b summed left to right, as the CPU's dot.
-fn shifting_dot(a: vec3<f32>, b: vec3<f32>) -> f32 {
-    return a.x * b.x + a.y * b.y + a.z * b.z;
-}
-
 // (W(r), F(r)) together for r < 2h, in the CPU's operation order
 // (kernel.rs, Kernel::w_f; not kernel_w and kernel_f, which round
 // differently).
@@ -47,11 +43,11 @@ fn shifting_w_f(r: f32) -> vec2<f32> {
     }
     if (near_surface) {
         let n = normal_at(i);
-        let dn = shifting_dot(du, n);
+        let dn = dot3(du, n);
         du = du - dn * n;
     }
 #endif
-    let m2 = shifting_dot(du, du);
+    let m2 = dot3(du, du);
     if (m2 > c.cap * c.cap) {
         du = (c.cap / sqrt(m2)) * du;
     }
