@@ -236,12 +236,23 @@ impl PassPipeline {
         bufs: &GpuBuffers,
         items: u32,
     ) -> Result<(), GpuError> {
-        let buffers = self
-            .bindings
+        self.dispatch_with(gpu, enc, env, bufs, items, &[])
+    }
+
+    /// The buffer behind each binding: from `own` by name, else from
+    /// `bufs`.
+    fn buffers_of<'b>(
+        &self,
+        bufs: &'b GpuBuffers,
+        own: &[(&str, &'b wgpu::Buffer)],
+    ) -> Result<Vec<&'b wgpu::Buffer>, GpuError> {
+        self.bindings
             .iter()
-            .map(|b| bufs.array(&b.name))
-            .collect::<Result<Vec<_>, _>>()?;
-        self.dispatch_buffers(gpu, enc, env, &buffers, items)
+            .map(|b| match own.iter().find(|(name, _)| *name == b.name) {
+                Some((_, buf)) => Ok(*buf),
+                None => bufs.array(&b.name),
+            })
+            .collect()
     }
 
     /// [`Self::dispatch`] with the arrays named in `own` bound to the
@@ -256,14 +267,7 @@ impl PassPipeline {
         items: u32,
         own: &[(&str, &wgpu::Buffer)],
     ) -> Result<(), GpuError> {
-        let buffers = self
-            .bindings
-            .iter()
-            .map(|b| match own.iter().find(|(name, _)| *name == b.name) {
-                Some((_, buf)) => Ok(*buf),
-                None => bufs.array(&b.name),
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+        let buffers = self.buffers_of(bufs, own)?;
         self.dispatch_buffers(gpu, enc, env, &buffers, items)
     }
 
@@ -295,11 +299,7 @@ impl PassPipeline {
         queries: &wgpu::QuerySet,
         k: u32,
     ) -> Result<(), GpuError> {
-        let buffers = self
-            .bindings
-            .iter()
-            .map(|b| bufs.array(&b.name))
-            .collect::<Result<Vec<_>, _>>()?;
+        let buffers = self.buffers_of(bufs, &[])?;
         let ts = wgpu::ComputePassTimestampWrites {
             query_set: queries,
             beginning_of_pass_write_index: Some(2 * k),

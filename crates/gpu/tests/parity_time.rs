@@ -30,6 +30,20 @@ fn force_history<B: Backend>(
     v
 }
 
+/// The relative differences of the mean vertical wall force over the
+/// second half and of the final one, GPU `b` against CPU `a`, with the
+/// two means (GPU, CPU).
+fn compare_fz(a: &[(f64, [f64; 3])], b: &[(f64, [f64; 3])], t_end: f64) -> (f64, f64, f64, f64) {
+    let (fc, fg) = (mean_after(a, 0.5 * t_end, 2), mean_after(b, 0.5 * t_end, 2));
+    let (lc, lg) = (a.last().unwrap().1[2], b.last().unwrap().1[2]);
+    (
+        (fg - fc).abs() / fc.abs(),
+        (lg - lc).abs() / lc.abs(),
+        fg,
+        fc,
+    )
+}
+
 /// Mean of component `k` over the samples with `t >= t0`.
 fn mean_after(v: &[(f64, [f64; 3])], t0: f64, k: usize) -> f64 {
     let s: Vec<f64> = v.iter().filter(|x| x.0 >= t0).map(|x| x.1[k]).collect();
@@ -51,13 +65,7 @@ fn still_box_loads_match_the_cpu_over_ten_free_fall_times() {
     let a = force_history(&mut cpu, &rest, t_end);
     let b = force_history(&mut dev, &rest, t_end);
     let weight = 9.81 * case.fluid.mass.iter().map(|&m| m as f64).sum::<f64>();
-    let (fc, fg) = (
-        mean_after(&a, 0.5 * t_end, 2),
-        mean_after(&b, 0.5 * t_end, 2),
-    );
-    let mean_err = (fg - fc).abs() / fc.abs();
-    let (lc, lg) = (a.last().unwrap().1[2], b.last().unwrap().1[2]);
-    let end_err = (lg - lc).abs() / lc.abs();
+    let (mean_err, end_err, fg, fc) = compare_fz(&a, &b, t_end);
     eprintln!(
         "still box, {} particles, {} / {} steps to {t_end:.3} s: mean wall Fz over the second half {fg:.5} N (GPU) against {fc:.5} N (CPU), {:.2e} apart; at the end {:.2e} apart; weight {weight:.5} N",
         case.meta.n_fluid,
@@ -116,13 +124,7 @@ fn seeded_cylinder_loads_match_the_cpu_over_ten_free_fall_times() {
     let t0 = std::time::Instant::now();
     let b = force_history(&mut dev, &rest, t_end);
     let t_gpu = t0.elapsed().as_secs_f64();
-    let (fc, fg) = (
-        mean_after(&a, 0.5 * t_end, 2),
-        mean_after(&b, 0.5 * t_end, 2),
-    );
-    let mean_err = (fg - fc).abs() / fc.abs();
-    let (lc, lg) = (a.last().unwrap().1[2], b.last().unwrap().1[2]);
-    let end_err = (lg - lc).abs() / lc.abs();
+    let (mean_err, end_err, fg, fc) = compare_fz(&a, &b, t_end);
     eprintln!(
         "seeded cylinder, {} particles, {} / {} steps to {t_end:.3} s: mean wall Fz over the second half {fg:.4} N (GPU) against {fc:.4} N (CPU), {mean_err:.2e} apart; at the end {end_err:.2e} apart; CPU {t_cpu:.0} s, GPU {t_gpu:.0} s",
         case.meta.n_fluid,

@@ -38,17 +38,9 @@ const PARTIAL_WORDS: u32 = 12u;
         fm = m * (frame_at(x, u) - acceleration_at(i));
         mm = cross(x - o, fm);
     }
-    partial_put(li, 0u, fw.x);
-    partial_put(li, 1u, fw.y);
-    partial_put(li, 2u, fw.z);
-    partial_put(li, 3u, mw.x);
-    partial_put(li, 4u, mw.y);
-    partial_put(li, 5u, mw.z);
-    partial_put(li, 6u, fm.x);
-    partial_put(li, 7u, fm.y);
-    partial_put(li, 8u, fm.z);
-    partial_put(li, 9u, mm.x);
-    partial_put(li, 10u, mm.y);
-    partial_put(li, 11u, mm.z);
+    partial_put3(li, 0u, fw);
+    partial_put3(li, 3u, mw);
+    partial_put3(li, 6u, fm);
+    partial_put3(li, 9u, mm);
     partial_reduce(li, wg);
 }

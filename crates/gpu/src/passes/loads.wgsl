@@ -28,11 +28,7 @@ fn element_cell(b: u32) -> u32 {
         f = (element_area(e) * p) * element_normal(e);
         m = cross(x - env.pivot.xyz, f);
     }
-    partial_put(li, 0u, f.x);
-    partial_put(li, 1u, f.y);
-    partial_put(li, 2u, f.z);
-    partial_put(li, 3u, m.x);
-    partial_put(li, 4u, m.y);
-    partial_put(li, 5u, m.z);
+    partial_put3(li, 0u, f);
+    partial_put3(li, 3u, m);
     partial_reduce(li, wg);
 }

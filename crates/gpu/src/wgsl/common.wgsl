@@ -332,6 +332,12 @@ fn partial_put(li: u32, k: u32, v: f32) {
     wg_partial[PARTIAL_WORDS * li + k] = v;
 }
 
+fn partial_put3(li: u32, k: u32, v: vec3<f32>) {
+    partial_put(li, k, v.x);
+    partial_put(li, k + 1u, v.y);
+    partial_put(li, k + 2u, v.z);
+}
+
 fn partial_reduce(li: u32, wg: u32) {
     workgroupBarrier();
     for (var s = 32u; s > 0u; s = s >> 1u) {
