@@ -31,6 +31,27 @@ pub struct Probe {
     /// spacing.
     #[serde(default)]
     pub radius: Option<f64>,
+    /// A measured or computed series to compare the probe with; the run
+    /// reports the RMS difference in `run.json` (`errors`).
+    #[serde(default)]
+    pub reference: Option<ProbeReference>,
+}
+
+/// A reference series for a probe: a column of a text table (comma- or
+/// whitespace-separated, one header line; a header name may carry a unit
+/// in parentheses, `H2 (m)`, and the first column, or one named `t`,
+/// `time` or `Time`, is the time in s).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeReference {
+    /// The table, relative to the scene file's directory.
+    pub path: std::path::PathBuf,
+    /// The column to compare with (its header name without the unit).
+    pub column: String,
+    /// A scale the RMS difference is also given over (e.g. the water
+    /// column's height for heights), in the probe's unit; default: none.
+    #[serde(default)]
+    pub scale: Option<f64>,
 }
 
 /// Checks of the probes' own fields (positions are checked against the
@@ -68,6 +89,16 @@ pub fn check(probes: &[Probe]) -> Result<(), (String, String)> {
                 return Err((field("radius"), format!("must be > 0 (got {r})")))
             }
             _ => {}
+        }
+        if let Some(r) = &p.reference {
+            if r.column.trim().is_empty() {
+                return Err((field("reference.column"), "must name a column".into()));
+            }
+            if let Some(sc) = r.scale {
+                if !(sc.is_finite() && sc > 0.0) {
+                    return Err((field("reference.scale"), format!("must be > 0 (got {sc})")));
+                }
+            }
         }
     }
     Ok(())

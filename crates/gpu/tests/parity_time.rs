@@ -13,6 +13,7 @@ mod common;
 mod solver_common;
 use common::gpu;
 use slosh_gpu::GpuSimulation;
+use slosh_solver::signal::fitted_omega;
 use slosh_solver::{Backend, FrameState, Simulation};
 use solver_common::*;
 

@@ -128,6 +128,8 @@ struct Driver<'a, B: Backend> {
     case: &'a Case,
     out: PathBuf,
     law: MotionLaw,
+    /// Folder the probes' reference tables are relative to.
+    case_dir: PathBuf,
     sim: B,
     ts: TimeSeriesWriter,
     snaps: Option<SnapshotWriter>,
@@ -283,6 +285,22 @@ impl<B: Backend> Driver<'_, B> {
         Ok(())
     }
 
+    /// The error figures against the scene's references (`run.json`).
+    fn error_figures(&mut self) {
+        let (figs, notes) = crate::output::errors::figures_of_run(
+            &self.out.join(TIMESERIES),
+            self.case,
+            &self.case_dir,
+            &self.law,
+        );
+        self.report.errors = figs;
+        for n in notes {
+            if !self.report.warnings.contains(&n) {
+                self.report.warnings.push(n);
+            }
+        }
+    }
+
     fn fail(&mut self, trip: GuardTrip) -> Result<(), SolverError> {
         // The simulation holds the last good state.
         self.checkpoint()?;
@@ -418,6 +436,7 @@ impl<B: Backend> Driver<'_, B> {
                 progress.finish(status.as_str(), t, steps);
                 self.checkpoint()?;
                 self.filtered()?;
+                self.error_figures();
                 self.update_report(status, cause);
                 self.report.write(&self.out)?;
                 Ok(self.report)

@@ -323,6 +323,7 @@ fn run_report_json() {
         outputs: OutputPaths::default(),
         resumed: 0,
         warnings: vec![],
+        errors: Vec::new(),
     };
     rep.write(dir.path()).unwrap();
     let text = std::fs::read_to_string(dir.path().join("run.json")).unwrap();

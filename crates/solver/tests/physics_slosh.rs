@@ -7,6 +7,7 @@
 
 mod common;
 use common::*;
+use slosh_solver::signal::fitted_omega;
 use slosh_solver::Simulation;
 
 fn run_case(l: f64, dr: f64) -> f64 {

@@ -106,6 +106,8 @@ pub(super) struct Settings {
     /// The resolved scene, as copied to (or checked against) `scene.toml`.
     scene_text: String,
     cols: Columns,
+    /// Folder the probes' reference tables are relative to.
+    case_dir: PathBuf,
 }
 
 impl Settings {
@@ -154,6 +156,7 @@ impl Settings {
             fields,
             scene_text,
             cols: Columns::of(scene),
+            case_dir: case_dir.to_path_buf(),
         })
     }
 }
@@ -254,6 +257,7 @@ fn new_report<B: Backend>(
         },
         resumed: state.resumed,
         warnings: Vec::new(),
+        errors: Vec::new(),
     })
 }
 
@@ -273,6 +277,7 @@ impl<'a, B: Backend> Driver<'a, B> {
             case,
             out,
             law: s.law,
+            case_dir: s.case_dir,
             sim,
             ts,
             snaps,

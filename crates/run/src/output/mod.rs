@@ -38,6 +38,7 @@ use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+pub mod errors;
 mod filtered;
 mod report;
 mod snapshots;

@@ -109,6 +109,11 @@ pub struct RunReport {
     pub resumed: u32,
     /// Notes about outputs that could not be produced as asked.
     pub warnings: Vec<String>,
+    /// Error figures against the references the scene has (analytic at
+    /// rest, the linear sloshing frequency of a box, probe reference
+    /// series); see `output::errors`.
+    #[serde(default)]
+    pub errors: Vec<super::errors::ErrorFigure>,
 }
 
 impl RunReport {
