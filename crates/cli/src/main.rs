@@ -4,6 +4,7 @@ mod cmd_bench;
 mod cmd_mesh;
 mod cmd_run;
 mod cmd_seed;
+mod cmd_study;
 mod shape_args;
 
 use clap::{Parser, Subcommand};
@@ -26,6 +27,8 @@ enum Command {
     Run(cmd_run::RunArgs),
     /// Measure the speed of the geometry, seeding and solver kernels.
     Bench(cmd_bench::BenchArgs),
+    /// Studies over several runs: `slosh study convergence scene.toml`.
+    Study(cmd_study::StudyArgs),
 }
 
 fn main() {
@@ -35,6 +38,7 @@ fn main() {
         Command::Seed(a) => cmd_seed::run(a),
         Command::Run(a) => cmd_run::run(a),
         Command::Bench(a) => cmd_bench::run(a),
+        Command::Study(a) => cmd_study::run(a),
     };
     if let Err(e) = result {
         // One line: the cause chain joined, as the conventions ask.
