@@ -178,7 +178,7 @@ pub fn write_tables(dir: &Path, levels: &[Level]) -> Result<(String, String)> {
 }
 
 fn convergence(a: ConvergenceArgs) -> Result<()> {
-    if a.levels.is_empty() || a.levels.iter().any(|&l| l == 0) {
+    if a.levels.is_empty() || a.levels.contains(&0) {
         bail!("--levels: give particles across the depth, e.g. 6,8,12");
     }
     if a.levels.windows(2).any(|w| w[1] <= w[0]) {
