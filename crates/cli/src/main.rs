@@ -6,6 +6,7 @@ mod cmd_run;
 mod cmd_seed;
 mod cmd_study;
 mod shape_args;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -29,6 +30,8 @@ enum Command {
     Bench(cmd_bench::BenchArgs),
     /// Studies over several runs: `slosh study convergence scene.toml`.
     Study(cmd_study::StudyArgs),
+    /// Batch studies: plan, run (locally or on Slurm), follow and collect sweeps.
+    Sweep(sweep::SweepArgs),
 }
 
 fn main() {
@@ -39,6 +42,7 @@ fn main() {
         Command::Run(a) => cmd_run::run(a),
         Command::Bench(a) => cmd_bench::run(a),
         Command::Study(a) => cmd_study::run(a),
+        Command::Sweep(a) => sweep::run(a),
     };
     if let Err(e) = result {
         // One line: the cause chain joined, as the conventions ask.

@@ -1,0 +1,337 @@
+//! `slosh sweep` end to end on one machine: plan-time refusals, a 3 x 2
+//! study run with `-j 2` whose results.csv matches each case's run.json,
+//! a runner killed in the middle and run again, failed cases re-run only
+//! on request.
+
+use std::path::Path;
+use std::process::Stdio;
+use std::time::{Duration, Instant};
+
+mod common;
+mod sweep_common;
+use common::{assert_refused, slosh};
+use sweep_common::{ok, run_json, states, status, status_file, write_sweep};
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn plan_refuses_bad_keys_and_values_naming_case_key_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = dir.path().join("study");
+    // An unknown scene key on an axis (line 4 of the sweep file).
+    let sweep = write_sweep(
+        dir.path(),
+        "",
+        "base = \"base.toml\"\n\n[[axis]]\nmotion.rotation.freq = [0.5, 1.0]\n",
+    );
+    assert_refused(
+        &["sweep", "plan", s(&sweep), "-o", s(&study)],
+        &[
+            "sweep.toml:4",
+            "case 0",
+            "motion.rotation.freq",
+            "unknown field `freq`",
+        ],
+    );
+    // A value the scene's validator refuses: the second value (line 5).
+    let sweep = write_sweep(
+        dir.path(),
+        "",
+        "base = \"base.toml\"\nunset = [\"fill.level\"]\n[[axis]]\nfill.fraction = [0.5,\n  1.5]\n",
+    );
+    assert_refused(
+        &["sweep", "plan", s(&sweep), "-o", s(&study)],
+        &["sweep.toml:5", "case 1", "fill.fraction = 1.5", "(0, 1)"],
+    );
+    // A conflict with the base scene, with the way out.
+    let sweep = write_sweep(
+        dir.path(),
+        "",
+        "base = \"base.toml\"\n[[axis]]\nfill.fraction = [0.5]\n",
+    );
+    assert_refused(
+        &["sweep", "plan", s(&sweep), "-o", s(&study)],
+        &["sweep.toml:3", "case 0", "fill.fraction", "unset"],
+    );
+    // A wrong type in `set`.
+    let sweep = write_sweep(
+        dir.path(),
+        "",
+        "base = \"base.toml\"\n[set]\nresolution.dr = \"fine\"\n",
+    );
+    assert_refused(
+        &["sweep", "plan", s(&sweep), "-o", s(&study)],
+        &["sweep.toml:3", "resolution.dr = \"fine\"", "invalid type"],
+    );
+    assert!(!study.exists(), "a refused plan wrote the study folder");
+}
+
+/// The value at a results.csv column path (`counters.penetration`,
+/// `moments.amplitude[1]`) of a run.json.
+fn at<'a>(v: &'a serde_json::Value, path: &str) -> &'a serde_json::Value {
+    let mut cur = v;
+    for seg in path.split('.') {
+        let (name, idx) = match seg.find('[') {
+            Some(b) => (&seg[..b], Some(&seg[b..])),
+            None => (seg, None),
+        };
+        cur = &cur[name];
+        if let Some(idx) = idx {
+            for i in idx.split(['[', ']']).filter(|x| !x.is_empty()) {
+                cur = &cur[i.parse::<usize>().unwrap()];
+            }
+        }
+    }
+    cur
+}
+
+#[test]
+fn grid_study_runs_in_parallel_and_results_match_each_run_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = dir.path().join("study");
+    let sweep = write_sweep(
+        dir.path(),
+        "",
+        "name = \"grid\"\nbase = \"base.toml\"\nunset = [\"fill.level\"]\n\
+         [[axis]]\nmotion.rotation.frequency = [0.5, 1.0, 2.0]\n\
+         [[axis]]\nfill.fraction = [0.3, 0.5]\n",
+    );
+    ok(&["sweep", "plan", s(&sweep), "-o", s(&study)]);
+    let manifest = std::fs::read_to_string(study.join("manifest.csv")).unwrap();
+    assert_eq!(
+        manifest.lines().next().unwrap(),
+        "index,id,scene,run,motion.rotation.frequency,fill.fraction"
+    );
+    assert_eq!(manifest.lines().count(), 7, "{manifest}");
+    ok(&["sweep", "run", s(&study), "-j", "2"]);
+    assert_eq!(states(&study), vec!["completed"; 6]);
+    ok(&["sweep", "collect", s(&study)]);
+
+    let mut rd = csv::Reader::from_path(study.join("results.csv")).unwrap();
+    let header: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    for name in [
+        "run.wall_s",
+        "run.particle_steps_per_s",
+        "run.moments.amplitude[1]",
+        "run.moments.max_abs[1]",
+        "run.moments.amplitude_nd[1]",
+        "run.counters.penetration",
+        "rise.left",
+        "max_rise",
+        "dr",
+    ] {
+        assert!(
+            header.iter().any(|h| h == name),
+            "no column {name}: {header:?}"
+        );
+    }
+    let freqs = [0.5, 1.0, 2.0];
+    let fills = [0.3, 0.5];
+    let mut compared = 0;
+    for (i, row) in rd.records().enumerate() {
+        let row = row.unwrap();
+        let id = format!("c{i:03}");
+        assert_eq!(&row[col("id")], id);
+        assert_eq!(&row[col("state")], "completed");
+        // The grid: the first axis slowest.
+        let (f, phi) = (freqs[i / 2], fills[i % 2]);
+        assert_eq!(
+            row[col("motion.rotation.frequency")]
+                .parse::<f64>()
+                .unwrap(),
+            f
+        );
+        assert_eq!(row[col("fill.fraction")].parse::<f64>().unwrap(), phi);
+        let report = run_json(&study, &id);
+        // Every run.json column is the run.json value, exactly.
+        for (h, cell) in header.iter().zip(row.iter()) {
+            let Some(path) = h.strip_prefix("run.") else {
+                continue;
+            };
+            let v = at(&report, path);
+            match v {
+                serde_json::Value::Number(n) => {
+                    let want = n.as_f64().unwrap();
+                    let got: f64 = cell
+                        .parse()
+                        .unwrap_or_else(|_| panic!("{id} {h}: {cell:?}"));
+                    assert_eq!(got.to_bits(), want.to_bits(), "{id} {h}: {got} vs {want}");
+                }
+                serde_json::Value::String(t) => assert_eq!(cell, t, "{id} {h}"),
+                serde_json::Value::Bool(b) => assert_eq!(cell, b.to_string(), "{id} {h}"),
+                serde_json::Value::Null => assert_eq!(cell, "", "{id} {h}"),
+                serde_json::Value::Array(a) => {
+                    let parts: Vec<&str> = a.iter().map(|x| x.as_str().unwrap()).collect();
+                    assert_eq!(cell, parts.join("; "), "{id} {h}");
+                }
+                other => panic!("{id} {h}: a table in a cell: {other}"),
+            }
+            compared += 1;
+        }
+        // The case ran its own fill: the liquid mass is rho0 times the
+        // exact volume (seeding scales the particle volumes to it), to the
+        // rounding of the f32 particle masses (1e-7 each, 1e-6 allowed for
+        // their sum).
+        let m = report["moment_scale"]["m_fluid"].as_f64().unwrap();
+        let want = 1000.0 * 0.4 * 0.1 * 0.3 * phi;
+        assert!(
+            (m - want).abs() < 1e-6 * want,
+            "{id}: m_fluid {m} vs {want}"
+        );
+        // The rise at the left gauge, from the case's own time series.
+        let ts =
+            std::fs::read_to_string(study.join("runs").join(&id).join("timeseries.csv")).unwrap();
+        let mut lines = ts.lines();
+        let cols: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let k = cols.iter().position(|c| *c == "probe_left").unwrap();
+        let h: Vec<f64> = lines
+            .map(|l| l.split(',').nth(k).unwrap().parse().unwrap())
+            .collect();
+        let rise = h.iter().copied().fold(f64::NEG_INFINITY, f64::max) - h[0];
+        assert_eq!(row[col("rise.left")].parse::<f64>().unwrap(), rise, "{id}");
+    }
+    // 6 rows of some 40 run.json figures each.
+    assert!(compared > 6 * 30, "compared only {compared} cells");
+
+    // Run again: nothing to do, nothing rewritten.
+    let before: Vec<Vec<u8>> = (0..6)
+        .map(|i| std::fs::read(study.join(format!("runs/c{i:03}/run.json"))).unwrap())
+        .collect();
+    ok(&["sweep", "run", s(&study), "-j", "2"]);
+    for (i, b) in before.iter().enumerate() {
+        let now = std::fs::read(study.join(format!("runs/c{i:03}/run.json"))).unwrap();
+        assert_eq!(&now, b, "case {i} was redone");
+        assert_eq!(status_file(&study, &format!("c{i:03}"))["attempts"], 1);
+    }
+}
+
+#[test]
+fn a_killed_runner_loses_nothing_and_redoes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = dir.path().join("study");
+    // Two cases long enough to be caught running (about a thousand steps).
+    let sweep = write_sweep(
+        dir.path(),
+        "",
+        "base = \"base.toml\"\n[set]\ntime.end = 0.5\noutput.timeseries_interval = 0.01\n\
+         [[axis]]\nmotion.rotation.frequency = [1.0, 1.5]\n",
+    );
+    ok(&["sweep", "plan", s(&sweep), "-o", s(&study)]);
+    let mut runner = slosh()
+        .args([
+            "sweep",
+            "run",
+            s(&study),
+            "-j",
+            "1",
+            "--checkpoint-interval",
+            "0.2",
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait for the first case done and the second under way, then kill the
+    // runner outright (SIGKILL: no chance to say anything).
+    let t0 = Instant::now();
+    loop {
+        let st = status(&study);
+        let c1 = study.join("runs/c001/checkpoint.npz");
+        if st[0]["state"] == "completed" && st[1]["state"] == "running" && c1.exists() {
+            break;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "never caught running: {st:?}"
+        );
+        assert!(
+            runner.try_wait().unwrap().is_none(),
+            "the runner ended first: {st:?}"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    runner.kill().unwrap();
+    runner.wait().unwrap();
+    let first = std::fs::read(study.join("runs/c000/run.json")).unwrap();
+    // The orphaned case sees its pipe close and stops with a checkpoint.
+    let t0 = Instant::now();
+    while states(&study)[1] == "running" {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "the orphan kept running"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    assert_eq!(states(&study), ["completed", "interrupted"]);
+    let stopped = run_json(&study, "c001");
+    assert_eq!(stopped["status"], "interrupted");
+    let t_stop = stopped["t"].as_f64().unwrap();
+    assert!(t_stop < 0.5, "{stopped}");
+
+    ok(&["sweep", "run", s(&study), "-j", "1"]);
+    assert_eq!(states(&study), ["completed", "completed"]);
+    assert_eq!(
+        std::fs::read(study.join("runs/c000/run.json")).unwrap(),
+        first,
+        "the completed case was redone"
+    );
+    assert_eq!(status_file(&study, "c000")["attempts"], 1);
+    let c1 = status_file(&study, "c001");
+    assert_eq!(
+        (c1["attempts"].as_u64(), c1["resumed"].as_bool()),
+        (Some(2), Some(true))
+    );
+    let done = run_json(&study, "c001");
+    assert_eq!(done["resumed"], 1);
+    // Nothing lost: one row every 0.01 s from 0 to 0.5 s, in order.
+    let ts = std::fs::read_to_string(study.join("runs/c001/timeseries.csv")).unwrap();
+    let t: Vec<f64> = ts
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(t.len(), 51, "{ts}");
+    assert!(t.windows(2).all(|w| w[1] > w[0]));
+}
+
+#[test]
+fn failed_cases_are_rerun_only_on_request() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = dir.path().join("study");
+    // The second case's guard trips at the first step (every step is
+    // shorter than 1 s).
+    let sweep = write_sweep(
+        dir.path(),
+        "",
+        "base = \"base.toml\"\n[[axis]]\nguards.min_dt = [1e-8, 1.0]\n",
+    );
+    ok(&["sweep", "plan", s(&sweep), "-o", s(&study)]);
+    let out = slosh()
+        .args(["sweep", "run", s(&study), "-j", "2"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success(), "a failed case must fail the runner");
+    let st = status(&study);
+    assert_eq!(
+        (st[0]["state"].as_str(), st[1]["state"].as_str()),
+        (Some("completed"), Some("failed"))
+    );
+    let cause = st[1]["cause"].as_str().unwrap();
+    assert!(cause.contains("dt_collapse"), "{cause}");
+    // Left alone without the flag, run again with it.
+    let out = slosh().args(["sweep", "run", s(&study)]).output().unwrap();
+    assert!(!out.status.success());
+    assert_eq!(status_file(&study, "c001")["attempts"], 1);
+    let out = slosh()
+        .args(["sweep", "run", s(&study), "--retry-failed"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert_eq!(status_file(&study, "c001")["attempts"], 2);
+    assert_eq!(status_file(&study, "c000")["attempts"], 1);
+    let text = ok(&["sweep", "status", s(&study)]);
+    assert!(text.contains("1 completed, 1 failed"), "{text}");
+}
