@@ -20,7 +20,10 @@ fn every_asset_parses_validates_and_round_trips() {
     let mut n = 0;
     for entry in std::fs::read_dir(assets()).unwrap() {
         let path = entry.unwrap().path();
-        if path.extension().is_some_and(|e| e == "toml") {
+        // Sweep files (`*-sweep.toml`, docs/sweeps.md) are not scenes; the
+        // CLI's sweep tests plan them.
+        let sweep = path.to_str().is_some_and(|p| p.ends_with("-sweep.toml"));
+        if path.extension().is_some_and(|e| e == "toml") && !sweep {
             let s = load(path.file_name().unwrap().to_str().unwrap());
             let text = s.to_toml_string().unwrap();
             assert_eq!(

@@ -335,3 +335,35 @@ fn failed_cases_are_rerun_only_on_request() {
     let text = ok(&["sweep", "status", s(&study)]);
     assert!(text.contains("1 completed, 1 failed"), "{text}");
 }
+
+#[test]
+fn the_grotle_sweep_plans_the_three_seed_cases() {
+    let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets");
+    let dir = tempfile::tempdir().unwrap();
+    let study = dir.path().join("grotle");
+    ok(&[
+        "sweep",
+        "plan",
+        s(&assets.join("grotle-sweep.toml")),
+        "-o",
+        s(&study),
+    ]);
+    for (i, single) in ["grotle-f029.toml", "grotle-f040.toml", "grotle-f057.toml"]
+        .iter()
+        .enumerate()
+    {
+        let case =
+            slosh_case::Scene::from_file(&study.join(format!("scenes/c{i:03}.toml"))).unwrap();
+        let mut want = slosh_case::Scene::from_file(&assets.join(single)).unwrap();
+        // The stated differences: resolution, no snapshots, the head
+        // gauges, one sound speed, and the case's name and description.
+        want.resolution.particles_across_depth = Some(8.0);
+        want.output.snapshot_interval = None;
+        want.probes = case.probes.clone();
+        want.fluid.u_max = Some(2.0);
+        want.name = case.name.clone();
+        want.description = case.description.clone();
+        assert_eq!(case, want, "{single}");
+        assert_eq!(case.probes.len(), 2);
+    }
+}

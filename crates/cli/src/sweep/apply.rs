@@ -180,6 +180,26 @@ pub fn resolve_case(sweep: &Sweep, base: &Base, case: &CaseSpec, id: &str) -> Re
             anyhow::anyhow!("{origin}:{}: {case_name}: {}: {m}", e.line, e.describe())
         })?;
     }
+    if !edits.iter().any(|e| e.key == "description") {
+        let params: Vec<String> = case
+            .params
+            .iter()
+            .map(|p| format!("{} = {}", p.key, p.value))
+            .collect();
+        let lead = if sweep.description.is_empty() {
+            format!("sweep {}", sweep.name)
+        } else {
+            sweep.description.clone()
+        };
+        table.insert(
+            "description".into(),
+            toml::Value::String(format!(
+                "{lead}; case {}: {}",
+                case.index,
+                params.join(", ")
+            )),
+        );
+    }
     if !edits.iter().any(|e| e.key == "name") {
         table.insert(
             "name".into(),

@@ -12,17 +12,20 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Particle-steps per second per core assumed when the study has no
-/// completed case to measure it from: the coarse Grotle case of
-/// `assets/grotle-sweep.toml` measured on one core of the project's
-/// reference machine (docs/sweeps.md).
-pub const DEFAULT_RATE_PER_CORE: f64 = 1.0e5;
+/// completed case to measure it from: the seeded Grotle cylinder at 8
+/// across ran 6.5e4 particle-steps/s on the 2 cores of the project's
+/// reference machine, unloaded (docs/solver.md); half of it, per core.
+pub const DEFAULT_RATE_PER_CORE: f64 = 3.0e4;
 /// Fixed seconds per task besides the stepping: start, seeding, outputs.
 pub const STARTUP_S: f64 = 60.0;
 /// Memory per task: this factor times the seed's estimate, plus
-/// [`BASE_MIB`].
-pub const MEMORY_FACTOR: f64 = 3.0;
-/// Memory of the process besides the case (MiB).
-pub const BASE_MIB: f64 = 200.0;
+/// [`BASE_MIB`]. Measured peak resident memory: 15 MB for 4,906
+/// particles and 2,745 elements, 71 MB for 68,823 and 16,090 (3.7 times
+/// the seed's estimate above the 14 MB of the process): the factor leaves
+/// a third more.
+pub const MEMORY_FACTOR: f64 = 5.0;
+/// Memory of the process besides the case (MiB), with room to spare.
+pub const BASE_MIB: f64 = 100.0;
 
 /// Options of `slosh sweep slurm`.
 #[derive(Debug, Clone)]
