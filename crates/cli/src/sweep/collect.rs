@@ -84,6 +84,8 @@ pub fn flatten(prefix: &str, v: &Value, out: &mut BTreeMap<String, String>) {
                 flatten(&format!("{prefix}[{i}]"), x, out);
             }
         }
+        // An absent figure (null) makes no column of its own.
+        Value::Null => {}
         scalar => {
             out.insert(prefix.to_string(), cell(scalar));
         }
@@ -226,7 +228,6 @@ mod tests {
                 ("a", "1.5"),
                 ("b.c[0]", "1"),
                 ("b.c[1]", "2.25e-9"),
-                ("b.d", ""),
                 ("e", ""),
                 ("s", "t"),
                 ("w", "x; y"),

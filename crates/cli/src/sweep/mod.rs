@@ -150,8 +150,14 @@ pub fn run(a: SweepArgs) -> Result<()> {
             match index {
                 Some(i) => runner::run_one(&s, i, &o, stop_on_eof).map(|_| ()),
                 None => {
-                    if !runner::run_pool(&s, jobs, &o)? {
-                        bail!("not every case is completed");
+                    let done = runner::run_pool(&s, jobs, &o)?;
+                    if done < s.len() {
+                        bail!(
+                            "{} of {} cases are not completed; slosh sweep status {} lists them with their causes",
+                            s.len() - done,
+                            s.len(),
+                            study.display()
+                        );
                     }
                     Ok(())
                 }

@@ -192,8 +192,8 @@ struct Worker {
 }
 
 /// Run every case that is not completed (nor failed, unless asked), `jobs`
-/// at a time; returns whether all cases are completed at the end.
-pub fn run_pool(study: &Study, jobs: usize, o: &CaseOptions) -> Result<bool> {
+/// at a time; returns how many cases are completed at the end.
+pub fn run_pool(study: &Study, jobs: usize, o: &CaseOptions) -> Result<usize> {
     slosh_run::install_interrupt_handler();
     let n = study.len();
     let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
@@ -295,7 +295,7 @@ pub fn run_pool(study: &Study, jobs: usize, o: &CaseOptions) -> Result<bool> {
             )
         }
     );
-    Ok(all)
+    Ok(done)
 }
 
 /// Start `slosh sweep run <study> --index i` with its output in the
