@@ -164,3 +164,32 @@ fn held_box_sloshes_at_the_linear_first_mode() {
         100.0 * f.value
     );
 }
+
+#[test]
+fn the_dam_breaks_references_read_from_the_shared_data() {
+    // assets/spheric-dambreak.toml compares its four probes with the
+    // experiment's table in ../shared (as CI has it beside the checkout).
+    let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets");
+    let path = assets.join("spheric-dambreak.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let scene = slosh_case::Scene::from_toml_str(&text, &path).unwrap();
+    assert_eq!(scene.probes.len(), 4);
+    for p in &scene.probes {
+        let r = p.reference.as_ref().expect("every probe has a reference");
+        let (t, y) = slosh_run::output::errors::reference_series(&assets.join(&r.path), &r.column)
+            .unwrap_or_else(|e| panic!("{}: {e}", p.name));
+        // The experiment's table: 0 to 6 s at about 1 kHz; H4 starts at the
+        // column's 0.55 m and H2 dry.
+        assert!(
+            t.len() > 5000 && t[0] < 0.01 && *t.last().unwrap() > 5.9,
+            "{}: {} rows",
+            p.name,
+            t.len()
+        );
+        match p.name.as_str() {
+            "H4" => assert!((y[0] - 0.55).abs() < 0.01, "H4 starts at {}", y[0]),
+            "H2" => assert!(y[0].abs() < 0.01, "H2 starts at {}", y[0]),
+            _ => {}
+        }
+    }
+}
