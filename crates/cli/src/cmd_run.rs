@@ -3,7 +3,7 @@
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use slosh_case::{Case, Scene};
-use slosh_run::output::RunReport;
+use slosh_run::output::{ForcingRatio, LinearModes, RunReport};
 use slosh_run::progress::ProgressMode;
 use slosh_run::{run_case, run_case_on, RunOptions};
 use std::path::{Path, PathBuf};
@@ -142,6 +142,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         progress,
         checkpoint_interval_wall_s: a.checkpoint_interval,
         max_steps: a.max_steps,
+        linear_modes: linear_modes(&case, &case_dir, progress),
     };
     if !resume && progress != ProgressMode::Quiet {
         eprintln!(
@@ -170,6 +171,55 @@ pub fn run(a: RunArgs) -> Result<()> {
         bail!("run {}: {}", report.status.as_str(), report.cause);
     }
     Ok(())
+}
+
+/// The tank's first sloshing mode for run.json (a coarse grid, a fraction
+/// of a second for the seed tank; docs/modes.md). A tank the modes cannot
+/// be computed for is said on stderr and the run goes on without them.
+fn linear_modes(case: &Case, case_dir: &Path, progress: ProgressMode) -> Option<LinearModes> {
+    match slosh_modes::first_mode(&case.meta.scene, case_dir) {
+        Ok(m) => {
+            if progress != ProgressMode::Quiet {
+                let forcing: Vec<String> = m
+                    .forcing
+                    .iter()
+                    .map(|f| {
+                        format!(
+                            "{} {} Hz = {:.3} of it",
+                            f.motion, f.frequency_hz, f.ratio_to_first_mode
+                        )
+                    })
+                    .collect();
+                eprintln!(
+                    "first sloshing mode: {:.4} Hz ({}){}{}",
+                    m.frequency_hz,
+                    m.label,
+                    if forcing.is_empty() { "" } else { "; " },
+                    forcing.join(", ")
+                );
+            }
+            Some(LinearModes {
+                first_mode_hz: m.frequency_hz,
+                first_mode: m.label,
+                cells_across_depth: m.cells_across_depth,
+                forcing: m
+                    .forcing
+                    .into_iter()
+                    .map(|f| ForcingRatio {
+                        motion: f.motion,
+                        frequency_hz: f.frequency_hz,
+                        ratio_to_first_mode: f.ratio_to_first_mode,
+                    })
+                    .collect(),
+            })
+        }
+        Err(e) => {
+            if progress != ProgressMode::Quiet {
+                eprintln!("note: no linear sloshing modes in run.json: {e}");
+            }
+            None
+        }
+    }
 }
 
 /// File name of the case copy in a run folder.

@@ -2,6 +2,7 @@
 
 mod cmd_bench;
 mod cmd_mesh;
+mod cmd_modes;
 mod cmd_run;
 mod cmd_seed;
 mod shape_args;
@@ -24,6 +25,8 @@ enum Command {
     Seed(cmd_seed::SeedArgs),
     /// Run a scene or a case file on the CPU backend.
     Run(cmd_run::RunArgs),
+    /// Natural sloshing frequencies and mode shapes of a scene's tank at its fill.
+    Modes(cmd_modes::ModesArgs),
     /// Measure the speed of the geometry, seeding and solver kernels.
     Bench(cmd_bench::BenchArgs),
 }
@@ -35,6 +38,7 @@ fn main() {
         Command::Seed(a) => cmd_seed::run(a),
         Command::Run(a) => cmd_run::run(a),
         Command::Bench(a) => cmd_bench::run(a),
+        Command::Modes(a) => cmd_modes::run(a),
     };
     if let Err(e) = result {
         // One line: the cause chain joined, as the conventions ask.

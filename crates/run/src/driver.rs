@@ -73,6 +73,8 @@ pub struct RunOptions {
     /// Stop (status `interrupted`, resumable) once the simulation has taken
     /// this many steps in total.
     pub max_steps: Option<u64>,
+    /// Written into run.json as `linear_modes` (the caller computes it).
+    pub linear_modes: Option<crate::output::LinearModes>,
 }
 
 impl RunOptions {
@@ -86,6 +88,7 @@ impl RunOptions {
             progress: ProgressMode::Auto,
             checkpoint_interval_wall_s: None,
             max_steps: None,
+            linear_modes: None,
         }
     }
 }

@@ -3,8 +3,8 @@
 
 use slosh_run::checkpoint::{read_checkpoint, write_checkpoint, DriverState};
 use slosh_run::output::{
-    read_csv, timeseries_header, write_filtered, Columns, MomentScale, OutputPaths, RunReport,
-    RunStatus, TimeSeriesRow, TimeSeriesWriter,
+    read_csv, timeseries_header, write_filtered, Columns, ForcingRatio, LinearModes, MomentScale,
+    OutputPaths, RunReport, RunStatus, TimeSeriesRow, TimeSeriesWriter,
 };
 use slosh_solver::{Checkpoint, Energies, GuardCounters, GuardTrip, Loads};
 use std::f64::consts::PI;
@@ -323,12 +323,23 @@ fn run_report_json() {
         outputs: OutputPaths::default(),
         resumed: 0,
         warnings: vec![],
+        linear_modes: Some(LinearModes {
+            first_mode_hz: 0.626,
+            first_mode: "longitudinal 1".into(),
+            cells_across_depth: 8,
+            forcing: vec![ForcingRatio {
+                motion: "motion.rotation".into(),
+                frequency_hz: 0.57,
+                ratio_to_first_mode: 0.57 / 0.626,
+            }],
+        }),
     };
     rep.write(dir.path()).unwrap();
     let text = std::fs::read_to_string(dir.path().join("run.json")).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(v["status"], "failed");
     assert_eq!(v["failure"]["guard"], "density");
+    assert_eq!(v["linear_modes"]["forcing"][0]["motion"], "motion.rotation");
     let back = RunReport::read(&dir.path().join("run.json")).unwrap();
     assert_eq!(back, rep);
     assert!(!RunStatus::Failed.is_success() && RunStatus::Completed.is_success());

@@ -80,6 +80,42 @@ use spacing::Spacing;
 use std::path::Path;
 use std::time::Instant;
 
+/// The liquid of a scene at rest, for computations that need the tank and
+/// its fill but no particles (the linear sloshing modes).
+pub struct RestLiquid {
+    /// The tank, built as [`seed`] builds it.
+    pub tank: TankGeometry,
+    /// Obstacle boxes (checked inside the tank and disjoint), removed from
+    /// the liquid.
+    pub obstacles: Vec<slosh_geom::Aabb>,
+    /// Height of the flat free surface at rest (m).
+    pub level: f64,
+    /// Liquid volume below it (m^3), exact for analytic tanks.
+    pub volume: f64,
+    /// `|g|` (m/s^2); gravity is checked to be along `-z`.
+    pub gravity: f64,
+}
+
+/// The scene's tank and liquid at rest: the same checks, tank, obstacles
+/// and fill level as [`seed`] (stages 1 to 4), with the liquid of a
+/// `fill.region` levelled over the whole tank (its volume at rest).
+pub fn rest_liquid(scene: &Scene, scene_dir: &Path) -> Result<RestLiquid> {
+    let gravity = input::check_scene(scene, scene_dir)?;
+    let tank = build_tank(scene, scene_dir)?;
+    let (obstacles, fill) = {
+        let liquid = Liquid::new(scene, &tank)?;
+        let fill = liquid.rest_fill(&scene.fill)?;
+        (liquid.obstacles, fill)
+    };
+    Ok(RestLiquid {
+        tank,
+        obstacles,
+        level: fill.level,
+        volume: fill.volume,
+        gravity,
+    })
+}
+
 /// Seed `scene` (relative paths taken from `scene_dir`, see
 /// [`tank::resolve_input`]) into a case in memory, with a report.
 ///

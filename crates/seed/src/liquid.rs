@@ -125,6 +125,27 @@ impl<'a> Liquid<'a> {
         0.5 * (lo + hi)
     }
 
+    /// The level at rest of the scene's liquid spread over the whole tank
+    /// (minus the obstacles): the fill of [`Liquid::fill`], whose volume
+    /// is then levelled without the region box (a dam-break column at rest
+    /// is a pool). Without a region this is the fill itself.
+    pub fn rest_fill(&self, fill: &Fill) -> Result<FillLevel> {
+        let seeded = self.fill(fill)?;
+        if self.region.is_none() {
+            return Ok(seeded);
+        }
+        let spread = Liquid {
+            tank: self.tank,
+            region: None,
+            obstacles: self.obstacles.clone(),
+        };
+        let level = spread.level_for_volume(seeded.volume);
+        Ok(FillLevel {
+            level,
+            volume: spread.volume_below(level),
+        })
+    }
+
     /// A stage of [`crate::seed`]: the fill level, `fill.level` (cut at the
     /// top of the region), or solved from `fill.fraction`, or the top of the
     /// region or of the tank; and the exact liquid volume below it.

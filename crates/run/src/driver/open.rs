@@ -254,6 +254,7 @@ fn new_report<B: Backend>(
         },
         resumed: state.resumed,
         warnings: Vec::new(),
+        linear_modes: None,
     })
 }
 
@@ -267,7 +268,8 @@ impl<'a, B: Backend> Driver<'a, B> {
         let out = opts.out_dir.clone();
         let (sim, state, ts) = open_run::<B>(case, opts, &s)?;
         let snaps = snapshot_writer(&out, &s, &state)?;
-        let report = new_report(case, &out, &sim, &state, &s)?;
+        let mut report = new_report(case, &out, &sim, &state, &s)?;
+        report.linear_modes = opts.linear_modes.clone();
         let wall_before = state.wall_s;
         Ok(Driver {
             case,

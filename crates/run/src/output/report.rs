@@ -109,6 +109,35 @@ pub struct RunReport {
     pub resumed: u32,
     /// Notes about outputs that could not be produced as asked.
     pub warnings: Vec<String>,
+    /// The tank's first linear sloshing mode and the forcing against it,
+    /// when the caller computed it (`slosh run` does, on a coarse grid).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub linear_modes: Option<LinearModes>,
+}
+
+/// The first linear sloshing mode of the tank at rest (docs/modes.md) and
+/// each periodic forcing of the scene as a fraction of it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LinearModes {
+    /// Frequency of the first mode (Hz).
+    pub first_mode_hz: f64,
+    /// Its shape (`longitudinal 1`, `transverse 1`, `azimuthal 1`, ...).
+    pub first_mode: String,
+    /// Grid cells across the liquid depth it was computed with.
+    pub cells_across_depth: usize,
+    /// The scene's periodic motions against it.
+    pub forcing: Vec<ForcingRatio>,
+}
+
+/// A periodic motion of the scene against the first mode.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ForcingRatio {
+    /// `motion.rotation` or `motion.translation`.
+    pub motion: String,
+    /// Its frequency (Hz).
+    pub frequency_hz: f64,
+    /// `frequency_hz / first_mode_hz`.
+    pub ratio_to_first_mode: f64,
 }
 
 impl RunReport {
