@@ -258,6 +258,7 @@ fn new_report<B: Backend>(
         resumed: state.resumed,
         warnings: Vec::new(),
         errors: Vec::new(),
+        linear_modes: None,
     })
 }
 
@@ -271,7 +272,8 @@ impl<'a, B: Backend> Driver<'a, B> {
         let out = opts.out_dir.clone();
         let (sim, state, ts) = open_run::<B>(case, opts, &s)?;
         let snaps = snapshot_writer(&out, &s, &state)?;
-        let report = new_report(case, &out, &sim, &state, &s)?;
+        let mut report = new_report(case, &out, &sim, &state, &s)?;
+        report.linear_modes = opts.linear_modes.clone();
         let wall_before = state.wall_s;
         Ok(Driver {
             case,
