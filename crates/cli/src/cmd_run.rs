@@ -47,6 +47,9 @@ pub struct RunArgs {
     /// List the GPU adapters of this machine and exit.
     #[arg(long)]
     pub list_adapters: bool,
+    /// Do not draw the report plots at the end (see `slosh report`).
+    #[arg(long)]
+    pub no_report: bool,
 }
 
 /// Which backend runs, and why (said on stderr before the run).
@@ -167,6 +170,21 @@ pub fn run(a: RunArgs) -> Result<()> {
     };
     println!("{}", summary_line(&report));
     println!("results: {}", out_dir.display());
+    if !a.no_report {
+        // A run's results stand without their plots: a plot that cannot be
+        // drawn is said, not an error.
+        match crate::cmd_report::write_report(&out_dir) {
+            Ok(files) => {
+                let png: Vec<String> = files
+                    .iter()
+                    .filter(|f| f.extension().is_some_and(|e| e == "png"))
+                    .map(|f| f.display().to_string())
+                    .collect();
+                println!("plots (PNG and SVG): {}", png.join(", "));
+            }
+            Err(e) => eprintln!("note: no plots: {e:#}"),
+        }
+    }
     if !report.status.is_success() {
         bail!("run {}: {}", report.status.as_str(), report.cause);
     }

@@ -3,6 +3,7 @@
 mod cmd_bench;
 mod cmd_mesh;
 mod cmd_modes;
+mod cmd_report;
 mod cmd_run;
 mod cmd_seed;
 mod shape_args;
@@ -27,6 +28,8 @@ enum Command {
     Run(cmd_run::RunArgs),
     /// Natural sloshing frequencies and mode shapes of a scene's tank at its fill.
     Modes(cmd_modes::ModesArgs),
+    /// Plot a run folder: motion and moment, energies, guard counters (PNG and SVG).
+    Report(cmd_report::ReportArgs),
     /// Measure the speed of the geometry, seeding and solver kernels.
     Bench(cmd_bench::BenchArgs),
 }
@@ -39,6 +42,7 @@ fn main() {
         Command::Run(a) => cmd_run::run(a),
         Command::Bench(a) => cmd_bench::run(a),
         Command::Modes(a) => cmd_modes::run(a),
+        Command::Report(a) => cmd_report::run(a),
     };
     if let Err(e) = result {
         // One line: the cause chain joined, as the conventions ask.
