@@ -3,6 +3,7 @@
 mod cmd_bench;
 mod cmd_mesh;
 mod cmd_modes;
+mod cmd_report;
 mod cmd_run;
 mod cmd_seed;
 mod cmd_study;
@@ -29,6 +30,8 @@ enum Command {
     Run(cmd_run::RunArgs),
     /// Natural sloshing frequencies and mode shapes of a scene's tank at its fill.
     Modes(cmd_modes::ModesArgs),
+    /// Plot a run folder: motion and moment, energies, guard counters (PNG and SVG).
+    Report(cmd_report::ReportArgs),
     /// Measure the speed of the geometry, seeding and solver kernels.
     Bench(cmd_bench::BenchArgs),
     /// Studies over several runs: `slosh study convergence scene.toml`.
@@ -47,6 +50,7 @@ fn main() {
         Command::Study(a) => cmd_study::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Modes(a) => cmd_modes::run(a),
+        Command::Report(a) => cmd_report::run(a),
     };
     if let Err(e) = result {
         // One line: the cause chain joined, as the conventions ask.
