@@ -35,13 +35,15 @@ pub struct RunArgs {
     /// Wall-clock seconds between checkpoints (default: the scene's).
     #[arg(long)]
     pub checkpoint_interval: Option<f64>,
-    /// Backend: cpu (rayon), gpu (wgpu), or auto: the GPU when a hardware
-    /// adapter exists and the scene needs nothing the GPU backend lacks
-    /// (the energy audit, frozen positions), else the CPU.
-    #[arg(long, default_value = "auto", value_parser = ["auto", "cpu", "gpu"])]
-    pub backend: String,
+    /// Backend: cpu (rayon), gpu (wgpu), or auto (the default): the GPU
+    /// when a hardware adapter exists and the scene needs nothing the GPU
+    /// backend lacks (the energy audit, frozen positions), else the CPU.
+    /// With --resume: the backend the run was on, unless given.
+    #[arg(long, value_parser = ["auto", "cpu", "gpu"])]
+    pub backend: Option<String>,
     /// The GPU adapter whose name contains NAME (case-insensitive); see
-    /// `slosh run --list-adapters`.
+    /// `slosh run --list-adapters`. With --resume: the one the run asked
+    /// for, unless given.
     #[arg(long, value_name = "NAME")]
     pub adapter: Option<String>,
     /// List the GPU adapters of this machine and exit.
@@ -49,8 +51,12 @@ pub struct RunArgs {
     pub list_adapters: bool,
 }
 
-/// Which backend runs, and why (said on stderr before the run).
-fn choose_backend(a: &RunArgs, case: &Case) -> (bool, String) {
+/// Which backend runs, and why (said on stderr before the run). A resumed
+/// run goes on where it ran (`recorded`: run.json's backend) unless
+/// `--backend` says otherwise: the backend changes where the run goes on,
+/// not what it computes (the backends agree to their parity tolerance), so
+/// moving a run to another machine stays possible.
+fn choose_backend(a: &RunArgs, case: &Case, recorded: Option<&str>) -> (bool, String) {
     let s = &case.meta.scene;
     let cpu_only = if s.output.energy_audit {
         Some("the energy audit runs on the CPU backend")
@@ -59,9 +65,11 @@ fn choose_backend(a: &RunArgs, case: &Case) -> (bool, String) {
     } else {
         None
     };
-    match a.backend.as_str() {
-        "cpu" => (false, "cpu (asked for)".into()),
-        "gpu" => (true, "gpu (asked for)".into()),
+    match (a.backend.as_deref(), recorded) {
+        (Some("cpu"), _) => (false, "cpu (asked for)".into()),
+        (Some("gpu"), _) => (true, "gpu (asked for)".into()),
+        (None, Some("cpu")) => (false, "cpu (as the run started)".into()),
+        (None, Some("gpu")) => (true, "gpu (as the run started)".into()),
         _ => {
             if let Some(why) = cpu_only {
                 return (false, format!("cpu ({why})"));
@@ -111,10 +119,16 @@ pub fn run(a: RunArgs) -> Result<()> {
         "quiet" => ProgressMode::Quiet,
         _ => ProgressMode::Auto,
     };
+    let mut recorded = None;
     let (case, case_dir, out_dir, resume) = if let Some(dir) = &a.resume {
         let case_path = dir.join(CASE_COPY);
         let case = Case::read(&case_path)
             .with_context(|| format!("resuming {}: reading its case file", dir.display()))?;
+        // The options the run was started with (the driver applies the
+        // rest of them again and refuses a conflicting end time).
+        let report = RunReport::read(&dir.join(slosh_run::output::RUN_JSON))
+            .with_context(|| format!("resuming {}", dir.display()))?;
+        recorded = Some(report);
         (case, dir.clone(), dir.clone(), true)
     } else {
         // Refuse an occupied run folder before any heavy work.
@@ -142,6 +156,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         progress,
         checkpoint_interval_wall_s: a.checkpoint_interval,
         max_steps: a.max_steps,
+        adapter: a.adapter.clone(),
     };
     if !resume && progress != ProgressMode::Quiet {
         eprintln!(
@@ -152,12 +167,16 @@ pub fn run(a: RunArgs) -> Result<()> {
             out_dir.display()
         );
     }
-    let (gpu, why) = choose_backend(&a, &case);
+    let (gpu, why) = choose_backend(&a, &case, recorded.as_ref().map(|r| r.backend.as_str()));
     if progress != ProgressMode::Quiet {
         eprintln!("backend: {why}");
     }
+    let adapter = a
+        .adapter
+        .clone()
+        .or_else(|| recorded.and_then(|r| r.options.adapter));
     let report = if gpu {
-        if let Some(name) = &a.adapter {
+        if let Some(name) = &adapter {
             std::env::set_var(slosh_gpu::sim::ADAPTER_ENV, name);
         }
         run_case_on::<slosh_gpu::GpuSimulation>(&case, &case_dir, &opts)?

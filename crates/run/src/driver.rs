@@ -71,8 +71,12 @@ pub struct RunOptions {
     /// `output.checkpoint_interval`).
     pub checkpoint_interval_wall_s: Option<f64>,
     /// Stop (status `interrupted`, resumable) once the simulation has taken
-    /// this many steps in total.
+    /// this many steps in total. A limit of this session only: not recorded
+    /// for a resume.
     pub max_steps: Option<u64>,
+    /// The GPU adapter asked for; recorded in `run.json` so that a resume
+    /// asks for it again (the GPU backend reads its choice itself).
+    pub adapter: Option<String>,
 }
 
 impl RunOptions {
@@ -86,6 +90,7 @@ impl RunOptions {
             progress: ProgressMode::Auto,
             checkpoint_interval_wall_s: None,
             max_steps: None,
+            adapter: None,
         }
     }
 }
@@ -322,7 +327,9 @@ pub fn run_case_on<B: Backend>(
     case_dir: &Path,
     opts: &RunOptions,
 ) -> Result<RunReport, SolverError> {
-    let settings = Settings::resolve(case, case_dir, opts)?;
+    let (opts, record) = open::start_options(opts)?;
+    let opts = &opts;
+    let settings = Settings::resolve(case, case_dir, opts, record)?;
     let mut d = Driver::<B>::open(case, opts, settings)?;
     d.start(!opts.resume)?;
     install_interrupt_handler();

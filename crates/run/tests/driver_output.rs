@@ -322,6 +322,11 @@ fn run_report_json() {
         moments: None,
         outputs: OutputPaths::default(),
         resumed: 0,
+        options: slosh_run::output::StartOptions {
+            t_end: Some(1.0),
+            checkpoint_interval: None,
+            adapter: None,
+        },
         warnings: vec![],
     };
     rep.write(dir.path()).unwrap();

@@ -6,8 +6,8 @@ use super::{Driver, RunOptions, SCENE_COPY};
 use crate::checkpoint::{read_checkpoint, DriverState, CHECKPOINT};
 use crate::output::{
     io_err, Columns, MomentScale, OutputPaths, RunReport, RunStatus, SnapshotField, SnapshotWriter,
-    TimeSeriesWriter, FAILED_STATE, RUN_JSON, SNAPSHOTS_DIR, SNAPSHOTS_PVD, TIMESERIES,
-    TIMESERIES_FILTERED,
+    StartOptions, TimeSeriesWriter, FAILED_STATE, RUN_JSON, SNAPSHOTS_DIR, SNAPSHOTS_PVD,
+    TIMESERIES, TIMESERIES_FILTERED,
 };
 use slosh_case::scene::{Scene, Tank};
 use slosh_case::Case;
@@ -95,6 +95,63 @@ fn positive(name: &str, v: f64) -> Result<f64, SolverError> {
     }
 }
 
+/// The options a run goes on with, and the record of them for `run.json`.
+/// A fresh run records `opts` as given. A resumed run applies again what
+/// its `run.json` recorded where `opts` gives nothing: the end time is the
+/// one the run was started to (a different `t_end` is refused: it would
+/// make another run of the same folder), the checkpoint interval and the
+/// adapter are the recorded ones unless given again (they change how the
+/// run goes on, not what it computes; the new values are recorded).
+pub(super) fn start_options(opts: &RunOptions) -> Result<(RunOptions, StartOptions), SolverError> {
+    let given = StartOptions {
+        t_end: opts.t_end,
+        checkpoint_interval: opts.checkpoint_interval_wall_s,
+        adapter: opts.adapter.clone(),
+    };
+    if !opts.resume {
+        return Ok((opts.clone(), given));
+    }
+    let path = opts.out_dir.join(RUN_JSON);
+    if !opts.out_dir.join(CHECKPOINT).is_file() {
+        return Err(io_err(
+            &opts.out_dir,
+            format!("cannot resume: no {CHECKPOINT} in the run folder"),
+        ));
+    }
+    if !path.is_file() {
+        return Err(io_err(
+            &path,
+            format!("cannot resume: no {RUN_JSON} in the run folder"),
+        ));
+    }
+    let old = RunReport::read(&path)?;
+    if let Some(v) = opts.t_end {
+        if v != old.t_end {
+            let how = match old.options.t_end {
+                Some(_) => format!("--t-end {}", old.t_end),
+                None => "the scene's end time".to_string(),
+            };
+            return Err(SolverError::InvalidCase(format!(
+                "{}: the run was started to t = {} s ({how}); --t-end {v} conflicts: a resumed run keeps the options it was started with (start a new run to change the end time)",
+                path.display(),
+                old.t_end
+            )));
+        }
+    }
+    let mut run = opts.clone();
+    run.t_end = Some(old.t_end);
+    run.checkpoint_interval_wall_s = opts
+        .checkpoint_interval_wall_s
+        .or(old.options.checkpoint_interval);
+    run.adapter = opts.adapter.clone().or(old.options.adapter.clone());
+    let record = StartOptions {
+        t_end: old.options.t_end,
+        checkpoint_interval: run.checkpoint_interval_wall_s,
+        adapter: run.adapter.clone(),
+    };
+    Ok((run, record))
+}
+
 /// The run's settings, from the scene and the options.
 pub(super) struct Settings {
     law: MotionLaw,
@@ -106,6 +163,8 @@ pub(super) struct Settings {
     /// The resolved scene, as copied to (or checked against) `scene.toml`.
     scene_text: String,
     cols: Columns,
+    /// The options as recorded in `run.json`.
+    record: StartOptions,
 }
 
 impl Settings {
@@ -114,6 +173,7 @@ impl Settings {
         case: &Case,
         case_dir: &Path,
         opts: &RunOptions,
+        record: StartOptions,
     ) -> Result<Settings, SolverError> {
         let scene = &case.meta.scene;
         let law = MotionLaw::from_scene(&scene.motion, &motion_dir(scene, case_dir))?;
@@ -154,6 +214,7 @@ impl Settings {
             fields,
             scene_text,
             cols: Columns::of(scene),
+            record,
         })
     }
 }
@@ -253,6 +314,7 @@ fn new_report<B: Backend>(
             ..Default::default()
         },
         resumed: state.resumed,
+        options: s.record.clone(),
         warnings: Vec::new(),
     })
 }

@@ -52,6 +52,20 @@ pub struct OutputPaths {
     pub failed_state: Option<String>,
 }
 
+/// The options a run was started with, as given (`None`: the scene's
+/// value), recorded in `run.json` and applied again when the run resumes.
+/// Per-session options (progress display, a step limit) are not recorded.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct StartOptions {
+    /// End time given on the command line (`--t-end`), else `None`; the
+    /// resolved end time is [`RunReport::t_end`].
+    pub t_end: Option<f64>,
+    /// Wall-clock seconds between checkpoints (`--checkpoint-interval`).
+    pub checkpoint_interval: Option<f64>,
+    /// The GPU adapter asked for (`--adapter`).
+    pub adapter: Option<String>,
+}
+
 /// The run report, `run.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunReport {
@@ -107,6 +121,9 @@ pub struct RunReport {
     pub outputs: OutputPaths,
     /// Times this run was resumed from a checkpoint.
     pub resumed: u32,
+    /// The options the run was started with (a resumed run keeps them).
+    #[serde(default)]
+    pub options: StartOptions,
     /// Notes about outputs that could not be produced as asked.
     pub warnings: Vec<String>,
 }
