@@ -179,57 +179,14 @@ fn completed_run_writes_every_file() {
     assert!(!dir.join("snapshots/snap_00002.vtu").exists());
 }
 
-/// Equal up to `rel` relative to the column's scale.
-fn close(a: f64, b: f64, scale: f64, rel: f64) -> bool {
-    (a - b).abs() <= rel * scale.max(1e-300) || a == b
-}
-
-/// The time series of two runs: same rows; loads and energies are parallel
-/// sums whose order may vary, so they agree to 1e-12 of each column's scale;
-/// the state-derived columns (t, angle, dt, u_max, counters) exactly.
+/// The time series of two runs: the same bytes (the sums behind the loads
+/// and energies add in a fixed order, so they are bit-identical too).
 fn assert_same_timeseries(straight: &Path, split: &Path) {
-    let ta = read_csv(&straight.join("timeseries.csv")).unwrap();
-    let tb = read_csv(&split.join("timeseries.csv")).unwrap();
-    assert_eq!(ta.header, tb.header);
-    assert_eq!(ta.rows.len(), tb.rows.len());
-    let mut worst: f64 = 0.0;
-    // Scale of a column: the largest magnitude in its group (all forces, all
-    // moments, both energies), so a component that is zero by symmetry
-    // (pure rounding noise) is judged against the loads it is noise of.
-    let group = |h: &str| {
-        h.chars()
-            .next()
-            .filter(|c| "FME".contains(*c) && h.len() > 1)
-    };
-    for c in 0..ta.header.len() {
-        let g = group(&ta.header[c]);
-        let scale = (0..ta.header.len())
-            .filter(|&k| k == c || (g.is_some() && group(&ta.header[k]) == g))
-            .flat_map(|k| ta.rows.iter().map(move |r| r[k].abs()))
-            .fold(0.0, f64::max);
-        for (ra, rb) in ta.rows.iter().zip(&tb.rows) {
-            assert!(
-                close(ra[c], rb[c], scale, 1e-12),
-                "column {}: {} vs {}",
-                ta.header[c],
-                ra[c],
-                rb[c]
-            );
-            if scale > 0.0 {
-                worst = worst.max((ra[c] - rb[c]).abs() / scale);
-            }
-        }
-    }
-    eprintln!("resume vs straight: worst relative difference in timeseries.csv {worst:.1e}");
-    for name in [
-        "t",
-        "angle_deg",
-        "dt",
-        "u_max",
-        "penetration",
-        "shifting_capped",
-    ] {
-        assert_eq!(ta.column(name), tb.column(name), "{name}");
+    let ta = std::fs::read_to_string(straight.join("timeseries.csv")).unwrap();
+    let tb = std::fs::read_to_string(split.join("timeseries.csv")).unwrap();
+    assert_eq!(ta.lines().count(), tb.lines().count());
+    for (k, (a, b)) in ta.lines().zip(tb.lines()).enumerate() {
+        assert_eq!(a, b, "timeseries.csv line {}", k + 1);
     }
 }
 

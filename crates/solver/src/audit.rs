@@ -154,20 +154,18 @@ pub fn kick_work(
 ) -> [f64; N_ACC] {
     use rayon::prelude::*;
     let h = 0.5 * dt as f32;
-    (0..mass.len())
-        .into_par_iter()
-        .map(|i| {
-            let u = u_old[i];
-            let a = acc[i];
-            let um = [u[0] + h * a[0], u[1] + h * a[1], u[2] + h * a[2]];
-            let m = mass[i] as f64 * dt;
-            let mut w = [0.0; N_ACC];
-            for (k, wk) in w.iter_mut().enumerate() {
-                *wk = m * dot(um, terms[i][k]);
-            }
-            w
-        })
-        .reduce(|| [0.0; N_ACC], add_arrays)
+    let items = (0..mass.len()).into_par_iter().map(|i| {
+        let u = u_old[i];
+        let a = acc[i];
+        let um = [u[0] + h * a[0], u[1] + h * a[1], u[2] + h * a[2]];
+        let m = mass[i] as f64 * dt;
+        let mut w = [0.0; N_ACC];
+        for (k, wk) in w.iter_mut().enumerate() {
+            *wk = m * dot(um, terms[i][k]);
+        }
+        w
+    });
+    crate::reduce::ordered(items, [0.0; N_ACC], add_arrays)
 }
 
 /// Work of each continuity term over `rho_new = rho + dt D`:
@@ -182,29 +180,25 @@ pub fn continuity_work(
 ) -> [f64; N_RATE] {
     use rayon::prelude::*;
     let (rho0, c2, p0) = eos;
-    (0..mass.len())
-        .into_par_iter()
-        .map(|i| {
-            let d = drho[i] as f64 + 0.5 * dt * rate[i] as f64;
-            let rho = rho0 + d;
-            let e1 = (p0 + c2 * d) / (rho * rho) * mass[i] as f64 * dt;
-            let mut w = [0.0; N_RATE];
-            for (k, wk) in w.iter_mut().enumerate() {
-                *wk = e1 * terms[i][k] as f64;
-            }
-            w
-        })
-        .reduce(|| [0.0; N_RATE], add_arrays)
+    let items = (0..mass.len()).into_par_iter().map(|i| {
+        let d = drho[i] as f64 + 0.5 * dt * rate[i] as f64;
+        let rho = rho0 + d;
+        let e1 = (p0 + c2 * d) / (rho * rho) * mass[i] as f64 * dt;
+        let mut w = [0.0; N_RATE];
+        for (k, wk) in w.iter_mut().enumerate() {
+            *wk = e1 * terms[i][k] as f64;
+        }
+        w
+    });
+    crate::reduce::ordered(items, [0.0; N_RATE], add_arrays)
 }
 
 /// Internal energy `sum m e(rho)` of densities given as excesses.
 pub fn internal_energy(mass: &[f32], drho: &[f32], eos: (f64, f64, f64)) -> f64 {
-    use rayon::prelude::*;
     let (rho0, c2, p0) = eos;
-    (0..mass.len())
-        .into_par_iter()
-        .map(|i| mass[i] as f64 * specific_internal(drho[i] as f64, rho0, c2, p0))
-        .sum()
+    crate::reduce::sum(mass.len(), |i| {
+        mass[i] as f64 * specific_internal(drho[i] as f64, rho0, c2, p0)
+    })
 }
 
 fn add_arrays<const N: usize>(mut a: [f64; N], b: [f64; N]) -> [f64; N] {

@@ -14,6 +14,7 @@ pub mod params;
 pub mod passes;
 pub mod plan;
 pub mod probes;
+pub mod reduce;
 pub mod sim;
 pub mod store;
 pub mod walls;

@@ -155,17 +155,20 @@ pub fn run(
             work: a.work + b.work,
         }
     };
+    // In index order, so the bounce's force and work (loads, audit) are
+    // the same bits on any number of threads.
+    let zero = BounceOut::default();
     if has_s {
-        (vel, acc, shift)
+        let items = (vel, acc, shift)
             .into_par_iter()
             .enumerate()
-            .map(|(i, (u, a, s))| one(i, u, a, s))
-            .reduce(BounceOut::default, sum)
+            .map(|(i, (u, a, s))| one(i, u, a, s));
+        crate::reduce::ordered(items, zero, sum)
     } else {
-        (vel, acc)
+        let items = (vel, acc)
             .into_par_iter()
             .enumerate()
-            .map(|(i, (u, a))| one(i, u, a, &mut [0.0; 3]))
-            .reduce(BounceOut::default, sum)
+            .map(|(i, (u, a))| one(i, u, a, &mut [0.0; 3]));
+        crate::reduce::ordered(items, zero, sum)
     }
 }

@@ -41,15 +41,13 @@ pub fn run(env: &Env, f: &FluidView, p_b: &mut [f32]) {
 /// Force and moment about `pivot` of the element pressures on the tank.
 pub fn pressure_load(env: &Env, p_b: &[f32], pivot: [f64; 3]) -> ([f64; 3], [f64; 3]) {
     let w = env.walls;
-    (0..w.len())
-        .into_par_iter()
-        .map(|e| {
-            let s = w.area[e] as f64 * p_b[e] as f64;
-            let n = w.normal[e];
-            let f = [s * n[0] as f64, s * n[1] as f64, s * n[2] as f64];
-            (f, moment_of(w.centroid[e], pivot, f))
-        })
-        .reduce(|| ([0.0; 3], [0.0; 3]), add_pair)
+    let items = (0..w.len()).into_par_iter().map(|e| {
+        let s = w.area[e] as f64 * p_b[e] as f64;
+        let n = w.normal[e];
+        let f = [s * n[0] as f64, s * n[1] as f64, s * n[2] as f64];
+        (f, moment_of(w.centroid[e], pivot, f))
+    });
+    crate::reduce::ordered(items, ([0.0; 3], [0.0; 3]), add_pair)
 }
 
 /// Moment about `o` of the force `f` applied at `c`.

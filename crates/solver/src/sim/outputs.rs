@@ -5,8 +5,12 @@
 
 use super::*;
 use crate::passes;
+use crate::reduce::ordered;
 use crate::store::Missing;
 use slosh_case::scene::WallSlip;
+
+/// The zero of a (force, moment) sum.
+const ZERO_PAIR: ([f64; 3], [f64; 3]) = ([0.0; 3], [0.0; 3]);
 
 /// Read-only view of the fluid state in `s`.
 fn view_in(s: &Store) -> Result<FluidView<'_>, Missing> {
@@ -52,44 +56,40 @@ impl Simulation {
         let (mut force, mut moment) = passes::loads::pressure_load(&env, &p_b, o);
         if p.wall == WallSlip::NoSlip {
             let mu = p.mu as f32;
-            let (fs, ms) = (0..f.pos.len())
-                .into_par_iter()
-                .map(|i| {
-                    let u = f.vel[i];
-                    let v = (f.mass[i] / (env.rho0 + f.rho[i])) as f64;
-                    let mut acc = ([0.0; 3], [0.0; 3]);
-                    passes::for_wall_neighbours(&env, f.pos[i], f.cell[i], |b, r, r2| {
-                        let ws = env.k.w(r2.sqrt()) * w.area[b];
-                        let s = passes::momentum::wall_shear(mu, u, w.normal[b], r, ws, env.dr);
-                        let f = [-v * s[0] as f64, -v * s[1] as f64, -v * s[2] as f64];
-                        acc = passes::loads::add_pair(
-                            acc,
-                            (f, passes::loads::moment_of(w.centroid[b], o, f)),
-                        );
-                    });
-                    acc
-                })
-                .reduce(|| ([0.0; 3], [0.0; 3]), passes::loads::add_pair);
+            let shear = (0..f.pos.len()).into_par_iter().map(|i| {
+                let u = f.vel[i];
+                let v = (f.mass[i] / (env.rho0 + f.rho[i])) as f64;
+                let mut acc = ([0.0; 3], [0.0; 3]);
+                passes::for_wall_neighbours(&env, f.pos[i], f.cell[i], |b, r, r2| {
+                    let ws = env.k.w(r2.sqrt()) * w.area[b];
+                    let s = passes::momentum::wall_shear(mu, u, w.normal[b], r, ws, env.dr);
+                    let f = [-v * s[0] as f64, -v * s[1] as f64, -v * s[2] as f64];
+                    acc = passes::loads::add_pair(
+                        acc,
+                        (f, passes::loads::moment_of(w.centroid[b], o, f)),
+                    );
+                });
+                acc
+            });
+            let (fs, ms) = ordered(shear, ZERO_PAIR, passes::loads::add_pair);
             (force, moment) = passes::loads::add_pair((force, moment), (fs, ms));
         }
         let fr = self.last_frame_acc();
         let image = s.get::<passes::Image>(Buffer::WallImage)?;
         let grad = s.get::<V3>(Buffer::DensityGradient)?;
-        let support = (0..f.pos.len())
-            .into_par_iter()
-            .map(|i| {
-                let a = passes::momentum::wall_image(
-                    env.c2,
-                    env.rho0 + f.rho[i],
-                    &image[i],
-                    grad[i],
-                    fr.at(f.pos[i], [0.0; 3]),
-                );
-                let m = f.mass[i] as f64;
-                let f3 = [-m * a[0] as f64, -m * a[1] as f64, -m * a[2] as f64];
-                (f3, passes::loads::moment_of(f.pos[i], o, f3))
-            })
-            .reduce(|| ([0.0; 3], [0.0; 3]), passes::loads::add_pair);
+        let support = (0..f.pos.len()).into_par_iter().map(|i| {
+            let a = passes::momentum::wall_image(
+                env.c2,
+                env.rho0 + f.rho[i],
+                &image[i],
+                grad[i],
+                fr.at(f.pos[i], [0.0; 3]),
+            );
+            let m = f.mass[i] as f64;
+            let f3 = [-m * a[0] as f64, -m * a[1] as f64, -m * a[2] as f64];
+            (f3, passes::loads::moment_of(f.pos[i], o, f3))
+        });
+        let support = ordered(support, ZERO_PAIR, passes::loads::add_pair);
         (force, moment) = passes::loads::add_pair((force, moment), support);
         let b = self.ctx.tally.bounce;
         (force, moment) = passes::loads::add_pair((force, moment), (b.force, b.moment));
@@ -118,15 +118,13 @@ impl Simulation {
             s.get::<f32>(Buffer::Mass)?,
         );
         let acc = s.get::<V3>(Buffer::Acceleration)?;
-        let (force, moment) = (0..pos.len())
-            .into_par_iter()
-            .map(|i| {
-                let g = fr.at(pos[i], vel[i]);
-                let m = mass[i] as f64;
-                let f = [0, 1, 2].map(|k| m * (g[k] - acc[i][k]) as f64);
-                (f, passes::loads::moment_of(pos[i], o, f))
-            })
-            .reduce(|| ([0.0; 3], [0.0; 3]), passes::loads::add_pair);
+        let items = (0..pos.len()).into_par_iter().map(|i| {
+            let g = fr.at(pos[i], vel[i]);
+            let m = mass[i] as f64;
+            let f = [0, 1, 2].map(|k| m * (g[k] - acc[i][k]) as f64);
+            (f, passes::loads::moment_of(pos[i], o, f))
+        });
+        let (force, moment) = ordered(items, ZERO_PAIR, passes::loads::add_pair);
         Ok(Loads { force, moment })
     }
 
@@ -137,19 +135,16 @@ impl Simulation {
         let d = frame.displacement;
         let g = p.gravity;
         let (pos, mass) = (self.pos(), self.f32s(Buffer::Mass));
-        (0..pos.len())
-            .into_par_iter()
-            .map(|i| {
-                let x = pos[i];
-                let rel = [x[0] as f64 - o[0], x[1] as f64 - o[1], x[2] as f64 - o[2]];
-                let mut e = 0.0;
-                for k in 0..3 {
-                    let xw = r[k][0] * rel[0] + r[k][1] * rel[1] + r[k][2] * rel[2] + o[k] + d[k];
-                    e -= mass[i] as f64 * g[k] * xw;
-                }
-                e
-            })
-            .sum()
+        crate::reduce::sum(pos.len(), |i| {
+            let x = pos[i];
+            let rel = [x[0] as f64 - o[0], x[1] as f64 - o[1], x[2] as f64 - o[2]];
+            let mut e = 0.0;
+            for k in 0..3 {
+                let xw = r[k][0] * rel[0] + r[k][1] * rel[1] + r[k][2] * rel[2] + o[k] + d[k];
+                e -= mass[i] as f64 * g[k] * xw;
+            }
+            e
+        })
     }
 
     /// Kinetic energy relative to the tank and potential energy in the
@@ -157,10 +152,9 @@ impl Simulation {
     /// to the start.
     pub fn energies(&self, frame: &FrameState) -> Energies {
         let (vel, mass) = (self.v3s(Buffer::Velocity), self.f32s(Buffer::Mass));
-        let kinetic = (0..vel.len())
-            .into_par_iter()
-            .map(|i| 0.5 * mass[i] as f64 * passes::dot(vel[i], vel[i]) as f64)
-            .sum();
+        let kinetic = crate::reduce::sum(vel.len(), |i| {
+            0.5 * mass[i] as f64 * passes::dot(vel[i], vel[i]) as f64
+        });
         Energies {
             kinetic,
             potential: self.potential_world(frame) - self.potential_ref,

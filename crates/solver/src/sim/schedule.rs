@@ -12,7 +12,6 @@ use crate::plan::{Buffer as B, PassKind, PassSpec};
 use crate::store::{Data, Item, Missing, Store};
 use crate::types::*;
 use crate::walls::Walls;
-use rayon::prelude::*;
 use std::time::Instant;
 
 /// The constants of every pass, built once from the parameters.
@@ -490,10 +489,9 @@ impl Ctx {
                 s.get::<f32>(B::Mass)?,
             );
             self.tally.audit.shifting_drift -= dt
-                * (0..pos.len())
-                    .into_par_iter()
-                    .map(|i| m[i] as f64 * passes::dot(fr.at(pos[i], [0.0; 3]), du[i]) as f64)
-                    .sum::<f64>();
+                * crate::reduce::sum(pos.len(), |i| {
+                    m[i] as f64 * passes::dot(fr.at(pos[i], [0.0; 3]), du[i]) as f64
+                });
         }
         let mut pos = take_if::<V3>(s, moving, B::Position)?;
         let mut rho = s.take::<f32>(B::Density)?;
