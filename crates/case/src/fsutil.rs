@@ -23,6 +23,36 @@ fn temp_path(path: &Path) -> io::Result<PathBuf> {
     Ok(path.with_file_name(tmp))
 }
 
+/// Whether `name` is that of a temporary file left by an atomic write
+/// that never committed (the writing process was killed): `.<name>.tmp-<pid>-<n>`.
+pub fn is_temp_name(name: &str) -> bool {
+    name.starts_with('.')
+        && name.rsplit_once(".tmp-").is_some_and(|(_, tail)| {
+            tail.split_once('-').is_some_and(|(pid, n)| {
+                !pid.is_empty()
+                    && !n.is_empty()
+                    && pid.bytes().all(|b| b.is_ascii_digit())
+                    && n.bytes().all(|b| b.is_ascii_digit())
+            })
+        })
+}
+
+/// Remove the temporary files of uncommitted atomic writes in `dir` (not
+/// recursive), left there by a process that was killed mid-write; returns
+/// how many were removed. Only for a folder no other process is writing.
+pub fn remove_temp_files(dir: &Path) -> io::Result<usize> {
+    let mut n = 0;
+    for e in std::fs::read_dir(dir).map_err(|e| with_path(dir, e))? {
+        let e = e.map_err(|e| with_path(dir, e))?;
+        let name = e.file_name();
+        if name.to_str().is_some_and(is_temp_name) && e.path().is_file() {
+            std::fs::remove_file(e.path()).map_err(|err| with_path(&e.path(), err))?;
+            n += 1;
+        }
+    }
+    Ok(n)
+}
+
 fn with_path(path: &Path, e: io::Error) -> io::Error {
     io::Error::new(e.kind(), format!("{}: {e}", path.display()))
 }
@@ -177,6 +207,34 @@ mod tests {
         }
         assert_eq!(std::fs::read(&p).unwrap(), b"old");
         assert_eq!(entries(dir.path()), vec!["b.bin"]);
+    }
+
+    #[test]
+    fn temp_files_of_a_killed_writer_are_recognised_and_removed() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("c.npz");
+        write_atomic(&p, b"kept").unwrap();
+        // What a writer killed before its commit leaves behind.
+        let w = AtomicWriter::create(&p).unwrap();
+        let temp = w.temp.clone();
+        std::mem::forget(w);
+        let name = temp.file_name().unwrap().to_str().unwrap().to_string();
+        assert!(is_temp_name(&name), "{name}");
+        for other in [
+            "c.npz",
+            ".c.npz",
+            ".c.tmp-",
+            ".c.tmp-12",
+            ".c.tmp-12-",
+            ".c.tmp-x-1",
+            "c.tmp-1-2",
+        ] {
+            assert!(!is_temp_name(other), "{other}");
+        }
+        std::fs::write(dir.path().join(".hidden"), b"user file").unwrap();
+        assert_eq!(remove_temp_files(dir.path()).unwrap(), 1);
+        assert_eq!(entries(dir.path()), vec![".hidden", "c.npz"]);
+        assert_eq!(std::fs::read(&p).unwrap(), b"kept");
     }
 
     #[test]

@@ -64,6 +64,39 @@ struct StateJson {
     driver: DriverState,
 }
 
+/// Environment variable of the crash-safety test hook: with
+/// `SLOSH_FAULT_CHECKPOINT=N`, the process's `N`-th checkpoint write (the
+/// first is `1`) kills the process with SIGKILL half way through, once the
+/// particle positions and velocities are on disk in the temporary file.
+/// Nothing reads it unless it is set; a test of `kill -9` during a write
+/// uses it to hit that moment every time.
+pub const FAULT_ENV: &str = "SLOSH_FAULT_CHECKPOINT";
+
+/// The [`FAULT_ENV`] hook.
+fn fault_point(w: &mut NpzWriter) {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    use std::sync::OnceLock;
+    static AT: OnceLock<Option<u64>> = OnceLock::new();
+    static WRITES: AtomicU64 = AtomicU64::new(0);
+    let at = *AT.get_or_init(|| std::env::var(FAULT_ENV).ok().and_then(|v| v.parse().ok()));
+    let Some(at) = at else { return };
+    if WRITES.fetch_add(1, Ordering::SeqCst) + 1 != at {
+        return;
+    }
+    let _ = w.flush();
+    #[cfg(unix)]
+    {
+        let pid = std::process::id().to_string();
+        let _ = std::process::Command::new("kill")
+            .args(["-KILL", &pid])
+            .status();
+        std::thread::sleep(std::time::Duration::from_secs(10));
+    }
+    // No `kill` to run: end as abruptly (no destructor removes the
+    // temporary file).
+    std::process::abort();
+}
+
 /// Write `ck` and `driver` to `path` atomically.
 pub fn write_checkpoint(
     path: &Path,
@@ -102,6 +135,7 @@ pub fn write_checkpoint(
     w.add_u32("id", &[n], &ck.id).map_err(e)?;
     w.add_vec3_f32("position", &ck.position).map_err(e)?;
     w.add_vec3_f32("velocity", &ck.velocity).map_err(e)?;
+    fault_point(&mut w);
     w.add_f32("density", &[n], &ck.density).map_err(e)?;
     w.add_f32("mass", &[n], &ck.mass).map_err(e)?;
     if !ck.rates.is_empty() {

@@ -10,7 +10,7 @@
 //! | `timeseries.csv` | one row per `output.timeseries_interval` (see [`crate::output`]) |
 //! | `timeseries_filtered.csv` | filtered and non-dimensional moments (with `output.loads`) |
 //! | `snapshots/snap_NNNNN.vtu`, `snapshots.pvd` | with `output.snapshot_interval` |
-//! | `checkpoint.npz` | every `checkpoint_interval` wall seconds, on interrupt, on failure and at the end |
+//! | `checkpoint.npz` | at the start, every `checkpoint_interval` wall seconds, on interrupt, on failure and at the end |
 //! | `failed_state.vtu` | the last good state after a guard trip |
 //!
 //! Sampling: row `k` is written after the first step that reaches
@@ -349,14 +349,22 @@ enum Stop {
 }
 
 impl<B: Backend> Driver<'_, B> {
-    /// The initial row and snapshot of a fresh run, and `run.json`.
+    /// The initial row, snapshot and checkpoint of a fresh run, and `run.json`.
     fn start(&mut self, fresh: bool) -> Result<(), SolverError> {
         if fresh {
             self.row(None)?;
             self.snapshot()?;
         }
         self.update_report(RunStatus::Running, "running".into());
-        self.report.write(&self.out)
+        self.report.write(&self.out)?;
+        if fresh {
+            // A run killed before its first periodic checkpoint resumes
+            // from the start instead of needing a new run (run.json, which
+            // a resume reads, is already there).
+            self.checkpoint()?;
+            self.report.write(&self.out)?;
+        }
+        Ok(())
     }
 
     /// Why the loop stops before the next step, if it does.

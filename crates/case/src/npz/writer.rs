@@ -173,6 +173,12 @@ impl NpzWriter {
         self.add_bytes(name, &text)
     }
 
+    /// Push the members written so far to the temporary file (the target
+    /// is still untouched; a crash now leaves a partial temporary file).
+    pub fn flush(&mut self) -> Result<(), NpzError> {
+        self.out.flush().map_err(|e| self.io(e))
+    }
+
     /// Write the zip directory and move the file into place.
     pub fn finish(mut self) -> Result<(), NpzError> {
         let cd_offset = u32::try_from(self.offset)

@@ -44,7 +44,7 @@ fn prepare_dir(out: &Path, opts: &RunOptions) -> Result<(), SolverError> {
                 format!("cannot resume: no {CHECKPOINT} in the run folder"),
             ));
         }
-        return Ok(());
+        return remove_temp_files(out);
     }
     if out.exists() {
         let non_empty = std::fs::read_dir(out)
@@ -68,9 +68,21 @@ fn prepare_dir(out: &Path, opts: &RunOptions) -> Result<(), SolverError> {
             if snaps.is_dir() {
                 std::fs::remove_dir_all(&snaps).map_err(|e| io_err(&snaps, e))?;
             }
+            remove_temp_files(out)?;
         }
     }
     std::fs::create_dir_all(out).map_err(|e| io_err(out, e))
+}
+
+/// Remove what writes killed mid-way left in the run folder and its
+/// snapshot folder (temporary files never renamed into place).
+fn remove_temp_files(out: &Path) -> Result<(), SolverError> {
+    for dir in [out.to_path_buf(), out.join(SNAPSHOTS_DIR)] {
+        if dir.is_dir() {
+            slosh_case::fsutil::remove_temp_files(&dir).map_err(|e| io_err(&dir, e))?;
+        }
+    }
+    Ok(())
 }
 
 /// Folder to resolve a relative motion-table path against: the case's
