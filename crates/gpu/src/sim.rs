@@ -373,11 +373,24 @@ impl GpuSimulation {
         }
         let pairs = self.pairs_per_pass.get() * self.plan.fluid_loops();
         self.pairs_total += pairs;
+        // Which limit set the step, from the maxima the device reduced (in
+        // f64 here: a tie the device's f32 broke otherwise may be named
+        // differently, the step size is the device's).
+        let (u2, a2) = (
+            f32::from_bits(words[reduce::U2]),
+            f32::from_bits(words[reduce::A2]),
+        );
+        let (_, limit) = slosh_solver::passes::time_step::time_step_limit(
+            p,
+            (u2 as f64).sqrt(),
+            (a2 as f64).sqrt(),
+        );
         Ok(StepInfo {
             dt,
             t: self.t,
             pairs,
             u_max: report.u_max,
+            limit,
         })
     }
 }

@@ -11,6 +11,7 @@ use slosh_gpu::pipeline::{env_buffer, EnvUniform};
 use slosh_gpu::{Gpu, GpuBuffers};
 use slosh_solver::kernel::Kernel;
 use slosh_solver::neighbours::Grid;
+use slosh_solver::params::Params;
 use slosh_solver::passes::{self as cpu, Env};
 use slosh_solver::plan::{Buffer, PassKind, Plan};
 use slosh_solver::store::{Data, Store};
@@ -70,7 +71,23 @@ fn time_step_matches_the_cpu() {
     let mut p = base.clone();
     p.nu = 0.125 * p.h * p.h / (0.7 * dt0);
     cases.push(("viscous", p));
+    // The capillary limit 0.25 sqrt(rho0 h^3 / (2 pi sigma)) at 0.6 dt0,
+    // alone and with a viscous limit above and below it (one constant
+    // bound on the device: the smaller of the two).
+    let sigma_at = |p: &Params, dt: f64| {
+        p.rho0 * p.h.powi(3) / (2.0 * std::f64::consts::PI * (dt / 0.25).powi(2))
+    };
+    let mut p = base.clone();
+    p.sigma = sigma_at(&p, 0.6 * dt0);
+    cases.push(("capillary", p.clone()));
+    p.nu = 0.125 * p.h * p.h / (0.8 * dt0);
+    cases.push(("capillary", p.clone()));
+    p.nu = 0.125 * p.h * p.h / (0.5 * dt0);
+    cases.push(("viscous", p));
     for (what, p) in &cases {
+        // The CPU names the limit the case makes bind.
+        let named = cpu::time_step::time_step_limit(p, u_max, a_max).1;
+        assert_eq!(named.as_str(), what.replace("fixed_dt", "fixed"), "{what}");
         let want = cpu::time_step::time_step(p, u_max, a_max);
         let ts = time_step::TimeStep::new(&gpu, sim.plan(), p).unwrap();
         let mut bufs = upload(&gpu, &sim, PassKind::TimeStep, &store);

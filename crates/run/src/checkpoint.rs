@@ -46,6 +46,9 @@ pub struct DriverState {
     pub wall_s: f64,
     /// Times the run was resumed.
     pub resumed: u32,
+    /// Which limit set the time step, how often, up to the checkpoint.
+    #[serde(default)]
+    pub dt_limits: crate::output::DtLimits,
     /// Snapshot times (s); stored in the `snapshot_t` array, not in JSON.
     #[serde(skip)]
     pub snapshot_t: Vec<f64>,

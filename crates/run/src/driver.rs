@@ -244,6 +244,7 @@ impl<B: Backend> Driver<'_, B> {
         r.t = self.sim.time();
         r.wall_s = self.wall_before + self.session_start.elapsed().as_secs_f64();
         r.counters = self.sim.counters();
+        r.dt_limits = self.state.dt_limits.clone();
         let particle_steps = self.sim.n_particles() as f64 * r.steps as f64;
         r.penetration_share = if particle_steps > 0.0 {
             r.counters.penetration as f64 / particle_steps
@@ -409,6 +410,7 @@ impl<B: Backend> Driver<'_, B> {
             };
             self.loop_steps += 1;
             self.loop_pairs += info.pairs;
+            self.state.dt_limits.count(info.limit);
             self.report.pair_interactions += info.pairs;
             self.outputs_after_step(&info)?;
             progress.update(info.t, self.sim.steps(), info.dt);

@@ -317,6 +317,12 @@ fn run_report_json() {
         particle_steps_per_s: 2400.0,
         penetration_share: 0.004,
         counters: GuardCounters::default(),
+        dt_limits: slosh_run::output::DtLimits {
+            cfl: 10,
+            force: 2,
+            last: Some(slosh_solver::StepLimit::Cfl),
+            ..Default::default()
+        },
         plan: serde_json::json!({"passes": ["density"]}),
         moment_scale: None,
         moments: None,
@@ -387,6 +393,12 @@ fn checkpoint_round_trip_is_exact() {
         pairs: 1 << 40,
         wall_s: 12.5,
         resumed: 1,
+        dt_limits: slosh_run::output::DtLimits {
+            cfl: 25,
+            capillary: 5,
+            last: Some(slosh_solver::StepLimit::Capillary),
+            ..Default::default()
+        },
         snapshot_t: vec![0.0, 0.1 + 0.2],
     };
     write_checkpoint(&p, &ck, &driver).unwrap();

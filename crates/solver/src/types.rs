@@ -69,6 +69,49 @@ pub struct GuardCounters {
     pub density_clamped: u64,
 }
 
+/// Which limit set a time step (`passes::time_step`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StepLimit {
+    /// The sound speed: `C h / (c0 + U_max)`.
+    #[default]
+    Cfl,
+    /// The accelerations: `0.25 sqrt(h / |a|max)`.
+    Force,
+    /// The viscosity: `0.125 h^2 / nu`.
+    Viscous,
+    /// The surface tension: `0.25 sqrt(rho0 h^3 / (2 pi sigma))`.
+    Capillary,
+    /// `time.fixed_dt`.
+    Fixed,
+    /// The cap `time.max_dt`.
+    MaxDt,
+}
+
+impl StepLimit {
+    /// Every limit, in the order of [`StepLimit::as_str`]'s names in `run.json`.
+    pub const ALL: [StepLimit; 6] = [
+        StepLimit::Cfl,
+        StepLimit::Force,
+        StepLimit::Viscous,
+        StepLimit::Capillary,
+        StepLimit::Fixed,
+        StepLimit::MaxDt,
+    ];
+
+    /// The name written in `run.json`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StepLimit::Cfl => "cfl",
+            StepLimit::Force => "force",
+            StepLimit::Viscous => "viscous",
+            StepLimit::Capillary => "capillary",
+            StepLimit::Fixed => "fixed",
+            StepLimit::MaxDt => "max_dt",
+        }
+    }
+}
+
 /// What one step did.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct StepInfo {
@@ -80,6 +123,9 @@ pub struct StepInfo {
     pub pairs: u64,
     /// Largest particle speed after the step (m/s).
     pub u_max: f64,
+    /// The limit that set `dt`.
+    #[serde(default)]
+    pub limit: StepLimit,
 }
 
 /// Why a guard stopped the run.

@@ -9,6 +9,7 @@ use super::{reduce, Pass};
 use crate::pipeline::PassPipeline;
 use crate::{Gpu, GpuBuffers, GpuError};
 use slosh_solver::params::Params;
+use slosh_solver::passes::time_step::constant_limit;
 use slosh_solver::plan::{PassKind, Plan};
 
 /// Constants of the pass: the limits of `time_step`, with the products of
@@ -22,13 +23,15 @@ pub struct Consts {
     pub c0: f32,
     /// `h`.
     pub h: f32,
-    /// `0.125 h^2 / nu` (with `has_visc`).
+    /// The constant bound (with `has_visc`): the smaller of the viscous
+    /// `0.125 h^2 / nu` and the capillary `0.25 sqrt(rho0 h^3 / (2 pi
+    /// sigma))` limits that apply (`time_step::constant_limit`).
     pub visc_dt: f32,
     /// The fixed step (with `has_fixed`).
     pub fixed_dt: f32,
     /// The cap (with `has_max`).
     pub max_dt: f32,
-    /// 1: `nu > 0`, the viscous limit applies.
+    /// 1: `nu > 0` or `sigma > 0`, the constant bound applies.
     pub has_visc: u32,
     /// Bit 0: a fixed step; bit 1: a cap.
     pub flags: u32,
@@ -41,14 +44,10 @@ impl Consts {
             cfl_h: (p.cfl * p.h) as f32,
             c0: p.c0 as f32,
             h: p.h as f32,
-            visc_dt: if p.nu > 0.0 {
-                (0.125 * p.h * p.h / p.nu) as f32
-            } else {
-                0.0
-            },
+            visc_dt: constant_limit(p).map_or(0.0, |(dt, _)| dt as f32),
             fixed_dt: p.fixed_dt.unwrap_or(0.0) as f32,
             max_dt: p.max_dt.unwrap_or(0.0) as f32,
-            has_visc: (p.nu > 0.0) as u32,
+            has_visc: constant_limit(p).is_some() as u32,
             flags: p.fixed_dt.is_some() as u32 | (p.max_dt.is_some() as u32) << 1,
         }
     }

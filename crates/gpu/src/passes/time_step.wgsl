@@ -1,7 +1,8 @@
 // Time-step pass (slosh-solver passes/time_step.rs). Without FINAL: the
 // largest |u|^2 and |a|^2 of each workgroup (a tree in shared memory),
 // then atomicMax on their f32 bits. With FINAL: one invocation turns them
-// into dt = min(C h / (c0 + U_max), 0.25 sqrt(h / |a|max), 0.125 h^2 / nu),
+// into dt = min(C h / (c0 + U_max), 0.25 sqrt(h / |a|max), the constant bound: the
+// viscous 0.125 h^2 / nu and the capillary 0.25 sqrt(rho0 h^3 / (2 pi sigma))),
 // or the fixed step, capped by max_dt (time_step()).
 
 var<workgroup> red: array<vec2<u32>, 64>;

@@ -313,6 +313,7 @@ fn new_report<B: Backend>(
         particle_steps_per_s: 0.0,
         penetration_share: 0.0,
         counters: sim.counters(),
+        dt_limits: state.dt_limits.clone(),
         plan,
         moment_scale: s
             .cols

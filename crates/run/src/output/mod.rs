@@ -33,7 +33,7 @@
 
 use crate::filter;
 use serde::{Deserialize, Serialize};
-use slosh_solver::{Energies, GuardCounters, GuardTrip, Loads, Snapshot, SolverError};
+use slosh_solver::{Energies, GuardCounters, GuardTrip, Loads, Snapshot, SolverError, StepLimit};
 use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};

@@ -52,6 +52,62 @@ pub struct OutputPaths {
     pub failed_state: Option<String>,
 }
 
+/// How often each limit of the time step set the step (`run.json`
+/// `dt_limits`), and which set the last one.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct DtLimits {
+    /// Steps set by the sound speed, `C h / (c0 + U_max)`.
+    pub cfl: u64,
+    /// By the accelerations, `0.25 sqrt(h / |a|max)`.
+    pub force: u64,
+    /// By the viscosity, `0.125 h^2 / nu`.
+    pub viscous: u64,
+    /// By the surface tension, `0.25 sqrt(rho0 h^3 / (2 pi sigma))`.
+    pub capillary: u64,
+    /// By `time.fixed_dt`.
+    pub fixed: u64,
+    /// By the cap `time.max_dt`.
+    pub max_dt: u64,
+    /// The limit of the last step (`None` before the first).
+    pub last: Option<StepLimit>,
+}
+
+impl DtLimits {
+    /// Count a step set by `limit`.
+    pub fn count(&mut self, limit: StepLimit) {
+        *self.get_mut(limit) += 1;
+        self.last = Some(limit);
+    }
+
+    /// Steps set by `limit`.
+    pub fn get(&self, limit: StepLimit) -> u64 {
+        match limit {
+            StepLimit::Cfl => self.cfl,
+            StepLimit::Force => self.force,
+            StepLimit::Viscous => self.viscous,
+            StepLimit::Capillary => self.capillary,
+            StepLimit::Fixed => self.fixed,
+            StepLimit::MaxDt => self.max_dt,
+        }
+    }
+
+    fn get_mut(&mut self, limit: StepLimit) -> &mut u64 {
+        match limit {
+            StepLimit::Cfl => &mut self.cfl,
+            StepLimit::Force => &mut self.force,
+            StepLimit::Viscous => &mut self.viscous,
+            StepLimit::Capillary => &mut self.capillary,
+            StepLimit::Fixed => &mut self.fixed,
+            StepLimit::MaxDt => &mut self.max_dt,
+        }
+    }
+
+    /// Steps counted.
+    pub fn total(&self) -> u64 {
+        StepLimit::ALL.iter().map(|&l| self.get(l)).sum()
+    }
+}
+
 /// The options a run was started with, as given (`None`: the scene's
 /// value), recorded in `run.json` and applied again when the run resumes.
 /// Per-session options (progress display, a step limit) are not recorded.
@@ -107,6 +163,9 @@ pub struct RunReport {
     pub particle_steps_per_s: f64,
     /// Guard counters.
     pub counters: GuardCounters,
+    /// Which limit set the time step, how often (whole run).
+    #[serde(default)]
+    pub dt_limits: DtLimits,
     /// Share of particle-steps on which the wall bounce (the penetration
     /// guard) acted: `counters.penetration / (n_particles steps)`.
     #[serde(default)]

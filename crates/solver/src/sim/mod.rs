@@ -482,6 +482,7 @@ impl Simulation {
             t: self.t,
             pairs,
             u_max: crate::passes::time_step::max_norm(self.v3s(Buffer::Velocity)),
+            limit: self.ctx.tally.limit,
         })
     }
 

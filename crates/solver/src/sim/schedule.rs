@@ -64,6 +64,8 @@ pub struct Tally {
     pub bounce: Loads,
     /// Cumulative work of the terms (the energy audit).
     pub audit: EnergyAudit,
+    /// The limit that set the last time step.
+    pub limit: StepLimit,
 }
 
 /// The frozen-positions reference: the accelerations of the first
@@ -385,7 +387,8 @@ impl Ctx {
     fn time_step(&mut self, s: &mut Store) -> Result<(), SolverError> {
         let u_max = passes::time_step::max_norm(s.get(B::Velocity)?);
         let a_max = passes::time_step::max_norm(s.get(B::Acceleration)?);
-        let dt = passes::time_step::time_step(&self.params, u_max, a_max);
+        let (dt, limit) = passes::time_step::time_step_limit(&self.params, u_max, a_max);
+        self.tally.limit = limit;
         if !(dt.is_finite() && dt >= self.params.min_dt) {
             return Err(SolverError::Guard(GuardTrip {
                 guard: "dt_collapse".into(),
