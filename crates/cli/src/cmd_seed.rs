@@ -27,7 +27,10 @@ pub struct SeedArgs {
 /// Read, validate and seed a scene file.
 pub fn seed_scene_file(path: &Path) -> Result<(Case, slosh_seed::SeedReport)> {
     let scene = Scene::from_file(path)?;
-    scene.validate()?;
+    // The check names the key; the file is named here.
+    scene
+        .validate()
+        .with_context(|| path.display().to_string())?;
     let dir = path.parent().unwrap_or(Path::new("."));
     seed_scene(&scene, dir)
 }

@@ -42,7 +42,7 @@ fn bad_scenes_are_refused_naming_the_field() {
     // file:line:column of the offending key (line 10 of the text above).
     assert_refused(&["seed", &s, "-o", o], &["unknown.toml:10:1", "spacing"]);
     let s = write("neg.toml", &SMALL.replace("dr = 0.02", "dr = -0.02"));
-    assert_refused(&["seed", &s, "-o", o], &["resolution.dr"]);
+    assert_refused(&["seed", &s, "-o", o], &["neg.toml: resolution.dr"]);
     let s = write("high.toml", &SMALL.replace("level = -0.05", "level = 0.5"));
     assert_refused(&["seed", &s, "-o", o], &["fill.level"]);
     let s = write(
