@@ -4,6 +4,7 @@ mod cmd_bench;
 mod cmd_mesh;
 mod cmd_run;
 mod cmd_seed;
+mod cmd_validate;
 mod shape_args;
 
 use clap::{Parser, Subcommand};
@@ -26,6 +27,9 @@ enum Command {
     Run(cmd_run::RunArgs),
     /// Measure the speed of the geometry, seeding and solver kernels.
     Bench(cmd_bench::BenchArgs),
+    /// Validation suites: `--stress`, small scenes that must hold or fail
+    /// cleanly with a named guard.
+    Validate(cmd_validate::ValidateArgs),
 }
 
 fn main() {
@@ -35,6 +39,7 @@ fn main() {
         Command::Seed(a) => cmd_seed::run(a),
         Command::Run(a) => cmd_run::run(a),
         Command::Bench(a) => cmd_bench::run(a),
+        Command::Validate(a) => cmd_validate::run(a),
     };
     if let Err(e) = result {
         // One line: the cause chain joined, as the conventions ask.
