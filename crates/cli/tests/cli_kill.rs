@@ -46,16 +46,21 @@ max_density_deviation = 0.2
 const CHECKPOINT_S: &str = "0.15";
 
 fn run_cmd(case: &Path, dir: &Path) -> Command {
+    run_every(case, dir, CHECKPOINT_S)
+}
+
+/// A run with a checkpoint every `interval` wall seconds.
+fn run_every(case: &Path, dir: &Path, interval: &str) -> Command {
     let mut c = slosh();
     c.args(["run", case.to_str().unwrap(), "-o", dir.to_str().unwrap()])
         .args(["--backend", "cpu", "--progress", "quiet"])
-        .args(["--checkpoint-interval", CHECKPOINT_S])
+        .args(["--checkpoint-interval", interval])
         .stdout(Stdio::null())
         .stderr(Stdio::piped());
     c
 }
 
-fn resume(dir: &Path) {
+fn resume(dir: &Path, extra: &[&str]) {
     let out = slosh()
         .args([
             "run",
@@ -64,6 +69,7 @@ fn resume(dir: &Path) {
             "--progress",
             "quiet",
         ])
+        .args(extra)
         .output()
         .unwrap();
     assert!(
@@ -278,15 +284,20 @@ fn killed_runs_resume_to_the_uninterrupted_result() {
             ck.steps,
             temps.len()
         );
-        resume(&dir);
+        resume(&dir, &[]);
         assert_same_as(&reference, &dir);
     }
 
-    // A kill in the middle of a checkpoint write (the third: the initial
-    // one, one periodic, then this one), every time: the temporary file
-    // holds the part written, the checkpoint in place is the previous one.
+    // A kill in the middle of a checkpoint write, every time: with a
+    // checkpoint after every step, the third (the initial one, the one
+    // after step 1, then the one after step 2, whatever the machine's
+    // speed). The temporary file holds the part written, the checkpoint
+    // in place is the previous one.
     let dir = tmp.path().join("kill_in_checkpoint");
-    let st = run_cmd(&case, &dir).env(FAULT_ENV, "3").status().unwrap();
+    let st = run_every(&case, &dir, "1e-9")
+        .env(FAULT_ENV, "3")
+        .status()
+        .unwrap();
     assert_eq!(st.signal(), Some(9), "not killed in the write: {st}");
     let temps = assert_whole(&dir);
     let partial: Vec<_> = temps
@@ -298,10 +309,15 @@ fn killed_runs_resume_to_the_uninterrupted_result() {
     // Positions and velocities of 250 particles were written (2 x 3 kB).
     assert!(size > 2 * 250 * 12, "temporary checkpoint of {size} bytes");
     let (ck, _) = read_checkpoint(&dir.join("checkpoint.npz")).unwrap();
-    assert!(ck.steps > 0, "the periodic checkpoint is the one in place");
+    assert_eq!(
+        ck.steps, 1,
+        "the checkpoint after step 1 is the one in place"
+    );
     let rep = RunReport::read(&dir.join("run.json")).unwrap();
-    assert!(rep.steps >= ck.steps);
-    resume(&dir);
+    assert_eq!(rep.steps, 1);
+    // Resumed with the reference's checkpoint interval (an option given
+    // again on resume overrides the recorded one, and is recorded).
+    resume(&dir, &["--checkpoint-interval", CHECKPOINT_S]);
     assert!(
         files(&dir).iter().all(|f| !is_temp(f)),
         "the resume left a temporary file"
