@@ -7,6 +7,7 @@ mod cmd_report;
 mod cmd_run;
 mod cmd_seed;
 mod cmd_study;
+mod cmd_validate;
 mod shape_args;
 mod sweep;
 
@@ -38,6 +39,9 @@ enum Command {
     Study(cmd_study::StudyArgs),
     /// Batch studies: plan, run (locally or on Slurm), follow and collect sweeps.
     Sweep(sweep::SweepArgs),
+    /// Validation suites: `--stress`, small scenes that must hold or fail
+    /// cleanly with a named guard.
+    Validate(cmd_validate::ValidateArgs),
 }
 
 fn main() {
@@ -51,6 +55,7 @@ fn main() {
         Command::Sweep(a) => sweep::run(a),
         Command::Modes(a) => cmd_modes::run(a),
         Command::Report(a) => cmd_report::run(a),
+        Command::Validate(a) => cmd_validate::run(a),
     };
     if let Err(e) = result {
         // One line: the cause chain joined, as the conventions ask.

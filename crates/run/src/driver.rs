@@ -10,7 +10,7 @@
 //! | `timeseries.csv` | one row per `output.timeseries_interval` (see [`crate::output`]) |
 //! | `timeseries_filtered.csv` | filtered and non-dimensional moments (with `output.loads`) |
 //! | `snapshots/snap_NNNNN.vtu`, `snapshots.pvd` | with `output.snapshot_interval` |
-//! | `checkpoint.npz` | every `checkpoint_interval` wall seconds, on interrupt, on failure and at the end |
+//! | `checkpoint.npz` | at the start, every `checkpoint_interval` wall seconds, on interrupt, on failure and at the end |
 //! | `failed_state.vtu` | the last good state after a guard trip |
 //!
 //! Sampling: row `k` is written after the first step that reaches
@@ -71,10 +71,14 @@ pub struct RunOptions {
     /// `output.checkpoint_interval`).
     pub checkpoint_interval_wall_s: Option<f64>,
     /// Stop (status `interrupted`, resumable) once the simulation has taken
-    /// this many steps in total.
+    /// this many steps in total. A limit of this session only: not recorded
+    /// for a resume.
     pub max_steps: Option<u64>,
     /// Written into run.json as `linear_modes` (the caller computes it).
     pub linear_modes: Option<crate::output::LinearModes>,
+    /// The GPU adapter asked for; recorded in `run.json` so that a resume
+    /// asks for it again (the GPU backend reads its choice itself).
+    pub adapter: Option<String>,
 }
 
 impl RunOptions {
@@ -89,6 +93,7 @@ impl RunOptions {
             checkpoint_interval_wall_s: None,
             max_steps: None,
             linear_modes: None,
+            adapter: None,
         }
     }
 }
@@ -244,6 +249,7 @@ impl<B: Backend> Driver<'_, B> {
         r.t = self.sim.time();
         r.wall_s = self.wall_before + self.session_start.elapsed().as_secs_f64();
         r.counters = self.sim.counters();
+        r.dt_limits = self.state.dt_limits.clone();
         let particle_steps = self.sim.n_particles() as f64 * r.steps as f64;
         r.penetration_share = if particle_steps > 0.0 {
             r.counters.penetration as f64 / particle_steps
@@ -343,7 +349,9 @@ pub fn run_case_on<B: Backend>(
     case_dir: &Path,
     opts: &RunOptions,
 ) -> Result<RunReport, SolverError> {
-    let settings = Settings::resolve(case, case_dir, opts)?;
+    let (opts, record) = open::start_options(opts)?;
+    let opts = &opts;
+    let settings = Settings::resolve(case, case_dir, opts, record)?;
     let mut d = Driver::<B>::open(case, opts, settings)?;
     d.start(!opts.resume)?;
     install_interrupt_handler();
@@ -363,14 +371,22 @@ enum Stop {
 }
 
 impl<B: Backend> Driver<'_, B> {
-    /// The initial row and snapshot of a fresh run, and `run.json`.
+    /// The initial row, snapshot and checkpoint of a fresh run, and `run.json`.
     fn start(&mut self, fresh: bool) -> Result<(), SolverError> {
         if fresh {
             self.row(None)?;
             self.snapshot()?;
         }
         self.update_report(RunStatus::Running, "running".into());
-        self.report.write(&self.out)
+        self.report.write(&self.out)?;
+        if fresh {
+            // A run killed before its first periodic checkpoint resumes
+            // from the start instead of needing a new run (run.json, which
+            // a resume reads, is already there).
+            self.checkpoint()?;
+            self.report.write(&self.out)?;
+        }
+        Ok(())
     }
 
     /// Why the loop stops before the next step, if it does.
@@ -415,6 +431,7 @@ impl<B: Backend> Driver<'_, B> {
             };
             self.loop_steps += 1;
             self.loop_pairs += info.pairs;
+            self.state.dt_limits.count(info.limit);
             self.report.pair_interactions += info.pairs;
             self.outputs_after_step(&info)?;
             progress.update(info.t, self.sim.steps(), info.dt);

@@ -127,9 +127,10 @@ pub fn run_one(study: &Study, index: usize, o: &CaseOptions, stop_on_eof: bool) 
         force: !resume,
         progress: "log".into(),
         checkpoint_interval: o.checkpoint_interval,
-        backend: o.backend.clone(),
+        backend: Some(o.backend.clone()),
         adapter: None,
         list_adapters: false,
+        no_report: false,
     };
     let started = std::time::SystemTime::now();
     let result = crate::cmd_run::run(args);

@@ -12,7 +12,6 @@ use crate::plan::{Buffer as B, PassKind, PassSpec};
 use crate::store::{Data, Item, Missing, Store};
 use crate::types::*;
 use crate::walls::Walls;
-use rayon::prelude::*;
 use std::time::Instant;
 
 /// The constants of every pass, built once from the parameters.
@@ -65,6 +64,8 @@ pub struct Tally {
     pub bounce: Loads,
     /// Cumulative work of the terms (the energy audit).
     pub audit: EnergyAudit,
+    /// The limit that set the last time step.
+    pub limit: StepLimit,
 }
 
 /// The frozen-positions reference: the accelerations of the first
@@ -386,7 +387,8 @@ impl Ctx {
     fn time_step(&mut self, s: &mut Store) -> Result<(), SolverError> {
         let u_max = passes::time_step::max_norm(s.get(B::Velocity)?);
         let a_max = passes::time_step::max_norm(s.get(B::Acceleration)?);
-        let dt = passes::time_step::time_step(&self.params, u_max, a_max);
+        let (dt, limit) = passes::time_step::time_step_limit(&self.params, u_max, a_max);
+        self.tally.limit = limit;
         if !(dt.is_finite() && dt >= self.params.min_dt) {
             return Err(SolverError::Guard(GuardTrip {
                 guard: "dt_collapse".into(),
@@ -490,10 +492,9 @@ impl Ctx {
                 s.get::<f32>(B::Mass)?,
             );
             self.tally.audit.shifting_drift -= dt
-                * (0..pos.len())
-                    .into_par_iter()
-                    .map(|i| m[i] as f64 * passes::dot(fr.at(pos[i], [0.0; 3]), du[i]) as f64)
-                    .sum::<f64>();
+                * crate::reduce::sum(pos.len(), |i| {
+                    m[i] as f64 * passes::dot(fr.at(pos[i], [0.0; 3]), du[i]) as f64
+                });
         }
         let mut pos = take_if::<V3>(s, moving, B::Position)?;
         let mut rho = s.take::<f32>(B::Density)?;
