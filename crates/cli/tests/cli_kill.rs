@@ -55,6 +55,9 @@ fn run_every(case: &Path, dir: &Path, interval: &str) -> Command {
     c.args(["run", case.to_str().unwrap(), "-o", dir.to_str().unwrap()])
         .args(["--backend", "cpu", "--progress", "quiet"])
         .args(["--checkpoint-interval", interval])
+        // The plots are drawn after the run and tested in cli_report.rs;
+        // this test is about the files a kill can cut.
+        .arg("--no-report")
         .stdout(Stdio::null())
         .stderr(Stdio::piped());
     c
@@ -68,6 +71,7 @@ fn resume(dir: &Path, extra: &[&str]) {
             dir.to_str().unwrap(),
             "--progress",
             "quiet",
+            "--no-report",
         ])
         .args(extra)
         .output()
