@@ -55,10 +55,9 @@ pub fn run(a: ModesArgs) -> Result<()> {
     };
     let m = scene_modes(&scene, dir, &opts)
         .with_context(|| format!("modes of {}", a.scene.display()))?;
-    let out = a
-        .output
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("modes").join(sanitize(&scene.name)));
+    let out = a.output.clone().unwrap_or_else(|| {
+        PathBuf::from("modes").join(crate::cmd_run::sanitize(&scene.name, "scene"))
+    });
     output::write_all(&out, &m, &scene.name, &opts)?;
     if a.json {
         let j = output::json(&m, &scene.name, &opts);
@@ -131,23 +130,4 @@ fn table(name: &str, m: &SceneModes, opts: &Options) -> String {
         ));
     }
     s
-}
-
-/// A folder name from a scene name.
-fn sanitize(name: &str) -> String {
-    let s: String = name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    if s.is_empty() {
-        "scene".into()
-    } else {
-        s
-    }
 }

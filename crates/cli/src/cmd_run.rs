@@ -142,7 +142,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         let out = a
             .output
             .clone()
-            .unwrap_or_else(|| PathBuf::from("runs").join(sanitize(&case.meta.scene.name)));
+            .unwrap_or_else(|| PathBuf::from("runs").join(sanitize(&case.meta.scene.name, "run")));
         refuse_occupied(&out, a.force)?;
         // The case travels with the run so that `--resume` needs nothing else.
         std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
@@ -332,8 +332,9 @@ fn load_input(input: Option<&Path>) -> Result<(Case, PathBuf)> {
     }
 }
 
-/// A folder name from a scene name.
-fn sanitize(name: &str) -> String {
+/// A folder name from a scene name (`fallback` for a name with nothing
+/// left).
+pub(crate) fn sanitize(name: &str, fallback: &str) -> String {
     let s: String = name
         .chars()
         .map(|c| {
@@ -345,7 +346,7 @@ fn sanitize(name: &str) -> String {
         })
         .collect();
     if s.is_empty() {
-        "run".into()
+        fallback.into()
     } else {
         s
     }
