@@ -62,7 +62,7 @@ fn fast_suite() -> &'static (tempfile::TempDir, String, String, bool) {
 }
 
 /// The known failure of the fast suite: the droplet's pressure jump is
-/// 27 % below Laplace's (docs/stability.md). The suite must say so, and
+/// 48 % above Laplace's at R / dr = 6.2 (docs/stability.md). The suite must say so, and
 /// nothing else may fail.
 const KNOWN_FAILURE: &str = "stress suite: droplet_pressure_jump not as expected";
 

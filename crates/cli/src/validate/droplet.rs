@@ -77,11 +77,18 @@ fn cube_side() -> f64 {
 }
 
 /// The droplet scene: a block of `size` (m) centred in a box four cube
-/// sides wide, no gravity, water's surface tension, `dr` a tenth of the
-/// cube's side (R / dr = 6.2).
-fn droplet_scene(name: &str, size: [f64; 3], fluid: &str, end: f64, snap: f64) -> String {
+/// sides wide, no gravity, water's surface tension, `dr` the cube's side
+/// over `across` (10 across: R / dr = 6.2; 16: 9.9).
+fn droplet_scene(
+    name: &str,
+    size: [f64; 3],
+    across: f64,
+    fluid: &str,
+    end: f64,
+    snap: f64,
+) -> String {
     let l = cube_side();
-    let dr = l / 10.0;
+    let dr = l / across;
     let tank = 4.0 * l;
     let h = size.map(|s| s / 2.0);
     format!(
@@ -121,6 +128,7 @@ pub fn pressure_jump_case() -> StressCase {
         scene: droplet_scene(
             "droplet_pressure_jump",
             [l, l, l],
+            10.0,
             "viscosity = 0.05\nsound_speed = 2.0",
             0.4,
             0.02,
@@ -138,18 +146,21 @@ pub fn pressure_jump_case() -> StressCase {
 /// A block elongated by 20 % along x (same volume), water's viscosity,
 /// c0 = 3 m/s (the acoustic frequency c0 / R = 300 rad/s, 12 times the
 /// Rayleigh frequency 24 rad/s, period 0.26 s); three periods sampled every
-/// 4 ms.
+/// 4 ms, at R / dr = 9.9 (4,096 particles; at 6.2 the support's radius is
+/// two thirds of R and the frequency 8 % low, docs/stability.md).
 pub fn rayleigh_case() -> StressCase {
     let l = cube_side();
     let e: f64 = 1.2;
     StressCase {
         name: "droplet_rayleigh",
-        what: "zero gravity: a block of water elongated by 20 % oscillates about the sphere; \
-               the frequency of its quadrupole against Rayleigh's l = 2 mode",
+        what: "zero gravity: a block of water (R = 10 mm, R / dr = 9.9) elongated by 20 % \
+               oscillates about the sphere; the frequency of its quadrupole against Rayleigh's \
+               l = 2 mode",
         fast: false,
         scene: droplet_scene(
             "droplet_rayleigh",
             [l * e, l / e.sqrt(), l / e.sqrt()],
+            16.0,
             "viscosity = 1.0e-3\nsound_speed = 3.0",
             0.8,
             0.004,

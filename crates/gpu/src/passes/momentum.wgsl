@@ -3,7 +3,8 @@
 //   + (mu K sum_j pi_ij gradW V_j + wall shear) / rho_i + a_ST + a_shift
 // and the fluid-neighbour count. Switches: SHIFTING (consistent-shifting
 // transport, reads shifting and L), NO_SLIP (wall shear over the
-// elements), SURFACE_TENSION (colour-gradient term, reads normal and L).
+// elements), SURFACE_TENSION (twice the colour-gradient force of Morris
+// 2000, the free surface as a mirror image; reads normal and L).
 // Products and sums in the CPU's order (dot products written out, not the
 // builtin), so the two agree to rounding.
 
@@ -61,7 +62,7 @@
     var acc = g - (accp + accw) * inv_rho + a_w + a_vis;
 #if SURFACE_TENSION
     let cc = col + ew;
-    acc += (-c.sigma * inv_rho * divn * sqrt(dot3(cc, cc))) * ni;
+    acc += (-2.0 * c.sigma * inv_rho * divn * sqrt(dot3(cc, cc))) * ni;
 #endif
 #if SHIFTING
     acc += tr;

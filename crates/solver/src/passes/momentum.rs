@@ -29,10 +29,18 @@
 //!   work, `W_wall_image`. Its reaction is part of the loads.
 //! - No-slip walls add `sum_b 2 mu (u_b - u_i)_t W_ib s_b / (rho_i max(|r_ib . n_b|, dr))`
 //!   ([`wall_shear`]); free-slip walls exert no tangential stress.
-//! - Surface tension (when `sigma > 0`; continuum surface force as in
-//!   Morris 2000): `a_ST = -(sigma / rho_i) (div n)_i |c_i| n_i`, with
-//!   `(div n)_i = sum_j (n_j - n_i).(L_i gradW) V_j` and the colour gradient
-//!   `c_i = sum_j gradW V_j + E_w,i` as the surface delta.
+//! - Surface tension (when `sigma > 0`): the free surface as a mirror
+//!   image at the Young-Laplace pressure `sigma kappa`, as the symmetric
+//!   gradient takes `p = 0` there. The image's pressure `2 sigma kappa -
+//!   p_i` on the missing part of the support, `-c_i`, with the colour
+//!   gradient `c_i = sum_j gradW V_j + E_w,i`, gives
+//!   `a_ST = 2 sigma kappa_i c_i / rho_i = -(2 sigma / rho_i) kappa_i |c_i| n_i`,
+//!   twice Morris's continuum surface force: `|c|` integrates to 1/2
+//!   across a free surface, there being no liquid outside, so Morris's
+//!   form tends to half of Laplace's jump. `kappa_i = (div n)_i =
+//!   sum_j (n_j - n_i).(L_i gradW) V_j`, the curvature through the
+//!   particle itself, which reads high by about `D / R` at a depth `D`
+//!   below a surface of radius `R` (docs/solver.md).
 //! - Consistent shifting (Sun et al. 2019): the particle moves at
 //!   `u + du`, so its velocity is transported by `div(u (x) du) - u div(du)
 //!   = (du . grad) u`, written `sum_j (u_j - u_i) ((L_i du_i) . gradW) V_j`:
@@ -219,7 +227,10 @@ pub fn particle(
     let mut a_st = [0f32; 3];
     if st {
         let cc = [col[0] + ew[0], col[1] + ew[1], col[2] + ew[2]];
-        a_st = super::scale(-c.sigma * inv_rho * divn * super::dot(cc, cc).sqrt(), ni);
+        a_st = super::scale(
+            -2.0 * c.sigma * inv_rho * divn * super::dot(cc, cc).sqrt(),
+            ni,
+        );
         super::axpy(&mut acc, 1.0, a_st);
     }
     let mut a_sh = [0f32; 3];
