@@ -62,8 +62,8 @@ fn fast_suite() -> &'static (tempfile::TempDir, String, String, bool) {
 }
 
 /// The known failure of the fast suite: the droplet's pressure jump is
-/// 48 % above Laplace's at R / dr = 6.2 (docs/stability.md). The suite must say so, and
-/// nothing else may fail.
+/// 48 % above Laplace's at R / dr = 6.2 (docs/stability.md). The suite
+/// must say so, and nothing else may fail.
 const KNOWN_FAILURE: &str = "stress suite: droplet_pressure_jump not as expected";
 
 #[test]

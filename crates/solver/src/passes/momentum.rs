@@ -34,8 +34,9 @@
 //!   gradient takes `p = 0` there. The image's pressure `2 sigma kappa -
 //!   p_i` on the missing part of the support, `-c_i`, with the colour
 //!   gradient `c_i = sum_j gradW V_j + E_w,i`, gives
-//!   `a_ST = 2 sigma kappa_i c_i / rho_i = -(2 sigma / rho_i) kappa_i |c_i| n_i`,
-//!   twice Morris's continuum surface force: `|c|` integrates to 1/2
+//!   `a_ST = 2 sigma kappa_i c_i / rho_i`, applied along the unit normal
+//!   as `-(2 sigma / rho_i) kappa_i |c_i| n_i`: twice Morris's continuum
+//!   surface force, because `|c|` integrates to 1/2
 //!   across a free surface, there being no liquid outside, so Morris's
 //!   form tends to half of Laplace's jump. `kappa_i = (div n)_i =
 //!   sum_j (n_j - n_i).(L_i gradW) V_j`, the curvature through the
