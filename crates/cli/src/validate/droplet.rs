@@ -168,7 +168,9 @@ pub fn rayleigh_case() -> StressCase {
         files: vec![],
         expect: droplet_bounds(1e-4),
         figure: Some(Figure::Rayleigh { tol: 0.05 }),
-        wall_limit_s: 600.0,
+        // 290 s alone on 2 cores, 545 s beside a build: room for a
+        // loaded machine, still a bound on a hang.
+        wall_limit_s: 1200.0,
     }
 }
 
