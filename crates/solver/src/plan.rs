@@ -375,8 +375,8 @@ impl Plan {
                 K::Shifting,
                 with(
                     with(fluid.clone(), true, &[B::ShiftWall]),
-                    p.normals,
-                    &[B::FreeSurface, B::Normal],
+                    p.free_surface,
+                    &[B::FreeSurface, B::WallGradient],
                 ),
                 vec![B::Shifting],
             );

@@ -315,7 +315,7 @@ impl Ctx {
         let inp = passes::shifting::Inputs {
             shift_wall: s.get(B::ShiftWall)?,
             free_surface: get_if(s, surface, B::FreeSurface)?,
-            normal: get_if(s, surface, B::Normal)?,
+            wall_gradient: get_if(s, surface, B::WallGradient)?,
         };
         let env = self.env(None);
         self.tally.shifting_capped +=
