@@ -76,7 +76,7 @@ fn default_scheme_plans_every_term() {
     let sh = plan.pass(PassKind::Shifting).unwrap();
     assert!(sh.inputs.contains(&Buffer::FreeSurface) && sh.inputs.contains(&Buffer::WallGradient));
     for extra in [
-        "[physics]\nsurface_tension = 0.0728",
+        "[fluid]\nsurface_tension = 0.0728",
         "[output]\nfields = [\"velocity\", \"normal\"]",
     ] {
         let s = sim(extra).unwrap();
@@ -247,7 +247,7 @@ fn a_pass_missing_a_declared_buffer_fails() {
         (PassKind::Kick, Buffer::Shifting),
         (PassKind::Continuity, Buffer::DensityGradient),
         (PassKind::Momentum, Buffer::WallImage),
-        (PassKind::GridSort, Buffer::Normal),
+        (PassKind::GridSort, Buffer::FreeSurface),
     ] {
         let spec = s.plan().pass(kind).unwrap().clone();
         assert!(spec.buffers().contains(&drop), "{kind:?} declares {drop:?}");

@@ -71,8 +71,12 @@ pub struct Inputs<'a> {
 pub fn particle(env: &Env, c: &Consts, f: &FluidView, inp: &Inputs, i: usize) -> (V3, bool) {
     let mut sum = inp.shift_wall[i];
     let mut near_surface = false;
-    let mut colour = inp.wall_gradient[i];
     let surface = c.surface != 0;
+    let mut colour = if surface {
+        inp.wall_gradient[i]
+    } else {
+        [0.0; 3]
+    };
     super::for_fluid_neighbours(env, f, i, |j, r, r2| {
         let (w, fk) = env.k.w_f(r2.sqrt());
         let q = w * c.inv_w_dr;
