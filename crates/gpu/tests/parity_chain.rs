@@ -11,13 +11,7 @@ use slosh_solver::FrameState;
 #[test]
 fn the_device_evaluation_matches_the_cpu() {
     let Some(gpu) = gpu() else { return };
-    // The default tank with the `normal` output, so that the chain also
-    // forms the normals (shifting no longer asks for them).
-    let mut scene = slosh_case::Scene::default_scene();
-    scene.output.fields.push("normal".into());
-    let case = slosh_seed::seed(&scene, std::path::Path::new("."))
-        .expect("default scene seeds")
-        .0;
+    let case = seeded_cylinder();
     let mut cpu = stepped(&case);
     let host = stepped(&case);
     assert_eq!(cpu.store().held(), host.store().held());

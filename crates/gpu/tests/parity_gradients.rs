@@ -13,14 +13,9 @@ use slosh_solver::plan::{Buffer, PassKind};
 use slosh_solver::Simulation;
 use std::path::Path;
 
-/// The default tank; with detection, the `normal` output too, so that the
-/// pass also forms the normals (shifting no longer asks for them).
 fn cylinder(free_surface: Switch) -> Case {
     let mut scene = Scene::default_scene();
     scene.physics.free_surface = free_surface;
-    if free_surface != Switch::Off {
-        scene.output.fields.push("normal".into());
-    }
     slosh_seed::seed(&scene, Path::new("."))
         .expect("default scene seeds")
         .0

@@ -55,11 +55,9 @@ fn shifting_matches_the_cpu() {
     let Some(gpu) = gpu() else { return };
     let mut sim = stepped(&seeded_cylinder());
     let p = sim.params().clone();
-    assert!(p.shifting && p.free_surface);
+    assert!(p.shifting && p.normals);
     let spec = sim.plan().pass(PassKind::Shifting).unwrap().clone();
-    assert!(
-        spec.inputs.contains(&Buffer::FreeSurface) && spec.inputs.contains(&Buffer::WallGradient)
-    );
+    assert!(spec.inputs.contains(&Buffer::FreeSurface) && spec.inputs.contains(&Buffer::Normal));
     // What the comparison covers: free-surface particles (zeroed) and the
     // rest (their neighbours with the normal part removed).
     let mut reference = sim.store().clone();

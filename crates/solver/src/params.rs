@@ -41,8 +41,7 @@ pub struct Params {
     pub u_ref: f64,
     /// Free-surface detection on.
     pub free_surface: bool,
-    /// Surface normals computed (surface tension or an output; shifting
-    /// takes its normal from the colour gradient).
+    /// Surface normals computed (surface tension, shifting or an output).
     pub normals: bool,
     /// Surface tension coefficient (N/m).
     pub sigma: f64,
@@ -161,7 +160,7 @@ impl Params {
             Switch::Off => false,
             Switch::Auto => ph.shifting || sigma > 0.0 || wants("free_surface") || wants("normal"),
         };
-        let normals = free_surface && (sigma > 0.0 || wants("normal"));
+        let normals = free_surface && (ph.shifting || sigma > 0.0 || wants("normal"));
         if sigma > 0.0 && !free_surface {
             return Err(SolverError::InvalidCase(format!(
                 "scene.physics.free_surface = \"off\" with fluid.surface_tension = {sigma}: \

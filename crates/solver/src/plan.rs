@@ -375,8 +375,8 @@ impl Plan {
                 K::Shifting,
                 with(
                     with(fluid.clone(), true, &[B::ShiftWall]),
-                    p.free_surface,
-                    &[B::FreeSurface, B::WallGradient],
+                    p.normals,
+                    &[B::FreeSurface, B::Normal],
                 ),
                 vec![B::Shifting],
             );

@@ -58,6 +58,7 @@ fn default_scheme_plans_every_term() {
     let s = sim("").unwrap();
     let plan = s.plan();
     for b in [
+        Buffer::Normal,
         Buffer::Shifting,
         Buffer::ShiftWall,
         Buffer::Renormalisation,
@@ -68,20 +69,6 @@ fn default_scheme_plans_every_term() {
         assert!(plan.has_buffer(b), "missing {b:?}");
         let n = allocated(&s, b);
         assert!(n >= s.n_particles(), "{b:?} allocated {n}");
-    }
-    // Shifting's free-surface treatment projects with the colour gradient
-    // (the wall part `E_w` it reads), not the `grad lambda` normals: those
-    // are computed only for surface tension or the `normal` output.
-    assert!(!plan.has_buffer(Buffer::Normal));
-    let sh = plan.pass(PassKind::Shifting).unwrap();
-    assert!(sh.inputs.contains(&Buffer::FreeSurface) && sh.inputs.contains(&Buffer::WallGradient));
-    for extra in [
-        "[fluid]\nsurface_tension = 0.0728",
-        "[output]\nfields = [\"velocity\", \"normal\"]",
-    ] {
-        let s = sim(extra).unwrap();
-        assert!(s.plan().has_buffer(Buffer::Normal), "{extra}");
-        assert!(allocated(&s, Buffer::Normal) >= s.n_particles(), "{extra}");
     }
     // Full diffusion without shifting or outputs: L and G, no detection
     // (with "auto", shifting is what asks for it).
@@ -247,7 +234,7 @@ fn a_pass_missing_a_declared_buffer_fails() {
         (PassKind::Kick, Buffer::Shifting),
         (PassKind::Continuity, Buffer::DensityGradient),
         (PassKind::Momentum, Buffer::WallImage),
-        (PassKind::GridSort, Buffer::FreeSurface),
+        (PassKind::GridSort, Buffer::Normal),
     ] {
         let spec = s.plan().pass(kind).unwrap().clone();
         assert!(spec.buffers().contains(&drop), "{kind:?} declares {drop:?}");

@@ -2,8 +2,7 @@
 // du_i = -U_ref 2h [ sum_j (1 + R (W_ij / W(dr))^4) F_ij r_ij V_j
 //                    + sum_b W^_ib n_b s_b ],
 // zero on the free surface and without its normal part next to it
-// (SURFACE; the normal is the colour gradient's direction,
-// sum_j F_ij r_ij V_j + E_w, none: no shift), capped at U_ref / 2.
+// (SURFACE), capped at U_ref / 2.
 
 const SHIFT_R: f32 = 0.2;
 
@@ -23,7 +22,6 @@ fn shifting_w_f(r: f32) -> vec2<f32> {
     var sum = shift_wall_at(i);
 #if SURFACE
     var near_surface = false;
-    var colour = wall_gradient_at(i);
 #endif
     #fluid_neighbours(i, xi)
         let wf = shifting_w_f(sqrt(r2));
@@ -32,7 +30,6 @@ fn shifting_w_f(r: f32) -> vec2<f32> {
         let fv = wf.y * mass[j] / (env.rho0 + density[j]);
         sum += ((1.0 + SHIFT_R * q2 * q2) * fv) * r;
 #if SURFACE
-        colour += fv * r;
         if (free_surface[j] != 0u) {
             near_surface = true;
         }
@@ -45,12 +42,7 @@ fn shifting_w_f(r: f32) -> vec2<f32> {
         return;
     }
     if (near_surface) {
-        let m2 = dot3(colour, colour);
-        if (m2 <= 0.0) {
-            shifting_set(i, vec3<f32>(0.0));
-            return;
-        }
-        let n = (1.0 / sqrt(m2)) * colour;
+        let n = normal_at(i);
         let dn = dot3(du, n);
         du = du - dn * n;
     }

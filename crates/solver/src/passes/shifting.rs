@@ -11,18 +11,6 @@
 //! `(I - n n)` removed on particles with a free-surface neighbour (within
 //! `2h` of the surface), and a cap at `U_ref / 2` (method.md). Its transport
 //! terms (consistent shifting) are in the momentum and continuity passes.
-//!
-//! The normal `n` of that projection is the direction of the particle's
-//! colour gradient `c_i = sum_j grad_i W_ij V_j + E_w,i` (the fluid sum
-//! completed at the walls, as the surface-tension force's), the direction
-//! in which the surface truncates its support: not the particle's own
-//! `grad lambda` normal (method.md), which is flat and poor in direction
-//! below the surface layer. There the shifting sum is dominated by that
-//! truncation, which points along `c`; a projection onto a plane off by an
-//! angle `e` keeps `sin^2 e` of it along the outward normal whatever the
-//! sign of `e`, a rectified drift that lifted the liquid off the walls and
-//! raised the first sloshing frequency (docs/solver.md, particle shifting).
-//! Where `c` vanishes the particle is not shifted.
 
 use super::{Env, FluidView, V3};
 use crate::params::{Params, SHIFT_R};
@@ -38,7 +26,7 @@ pub struct Consts {
     pub inv_w_dr: f32,
     /// Largest shifting speed `U_ref / 2`.
     pub cap: f32,
-    /// 1: free-surface treatment (needs the flags and `E_w`).
+    /// 1: free-surface treatment (needs the flags and the normals).
     pub surface: u32,
 }
 
@@ -49,7 +37,7 @@ impl Consts {
             scale: (p.u_ref * 2.0 * p.h) as f32,
             inv_w_dr: 1.0 / k.w(p.dr as f32),
             cap: (0.5 * p.u_ref) as f32,
-            surface: p.free_surface as u32,
+            surface: p.normals as u32,
         }
     }
 }
@@ -61,9 +49,8 @@ pub struct Inputs<'a> {
     pub shift_wall: &'a [V3],
     /// Free-surface flags (free-surface treatment only).
     pub free_surface: &'a [u32],
-    /// Wall part of the colour gradient, `E_w` (free-surface treatment
-    /// only; empty without walls in the plan).
-    pub wall_gradient: &'a [V3],
+    /// Unit surface normals (free-surface treatment only).
+    pub normal: &'a [V3],
 }
 
 /// Shifting velocity of particle `i` and whether it was capped.
@@ -72,20 +59,14 @@ pub fn particle(env: &Env, c: &Consts, f: &FluidView, inp: &Inputs, i: usize) ->
     let mut sum = inp.shift_wall[i];
     let mut near_surface = false;
     let surface = c.surface != 0;
-    let mut colour = if surface {
-        inp.wall_gradient[i]
-    } else {
-        [0.0; 3]
-    };
     super::for_fluid_neighbours(env, f, i, |j, r, r2| {
         let (w, fk) = env.k.w_f(r2.sqrt());
         let q = w * c.inv_w_dr;
         let q2 = q * q;
         let fv = fk * f.mass[j] / (env.rho0 + f.rho[j]);
         super::axpy(&mut sum, (1.0 + SHIFT_R * q2 * q2) * fv, r);
-        if surface {
-            super::axpy(&mut colour, fv, r);
-            near_surface |= inp.free_surface[j] != 0;
+        if surface && inp.free_surface[j] != 0 {
+            near_surface = true;
         }
     });
     let mut du = super::scale(-c.scale, sum);
@@ -94,11 +75,7 @@ pub fn particle(env: &Env, c: &Consts, f: &FluidView, inp: &Inputs, i: usize) ->
             return ([0.0; 3], false);
         }
         if near_surface {
-            let m2 = super::dot(colour, colour);
-            if m2 <= 0.0 {
-                return ([0.0; 3], false);
-            }
-            let n = super::scale(1.0 / m2.sqrt(), colour);
+            let n = inp.normal[i];
             let dn = super::dot(du, n);
             du = [du[0] - dn * n[0], du[1] - dn * n[1], du[2] - dn * n[2]];
         }

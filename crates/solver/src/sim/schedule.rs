@@ -315,7 +315,7 @@ impl Ctx {
         let inp = passes::shifting::Inputs {
             shift_wall: s.get(B::ShiftWall)?,
             free_surface: get_if(s, surface, B::FreeSurface)?,
-            wall_gradient: get_if(s, surface, B::WallGradient)?,
+            normal: get_if(s, surface, B::Normal)?,
         };
         let env = self.env(None);
         self.tally.shifting_capped +=
