@@ -36,9 +36,9 @@
 //!   gradient `c_i = sum_j gradW V_j + E_w,i`, gives
 //!   `a_ST = 2 sigma kappa_i c_i / rho_i`, applied along the unit normal
 //!   as `-(2 sigma / rho_i) kappa_i |c_i| n_i`: twice Morris's continuum
-//!   surface force, because `|c|` integrates to 1/2
-//!   across a free surface, there being no liquid outside, so Morris's
-//!   form tends to half of Laplace's jump. `kappa_i = (div n)_i =
+//!   surface force, because `|c|` integrates to 1/2 across a free surface,
+//!   there being no liquid outside, so Morris's form tends to half of
+//!   Laplace's jump. `kappa_i = (div n)_i =
 //!   sum_j (n_j - n_i).(L_i gradW) V_j`, the curvature through the
 //!   particle itself, which reads high by about `D / R` at a depth `D`
 //!   below a surface of radius `R` (docs/solver.md).
