@@ -44,7 +44,22 @@ enum Command {
     Validate(validate::ValidateArgs),
 }
 
+/// On a machine without a display session (a compute node, a container),
+/// opening a Vulkan instance to look for adapters makes the Wayland client
+/// library print `error: XDG_RUNTIME_DIR is invalid or not set in the
+/// environment.` on stderr, once per probe, although nothing is wrong:
+/// slosh opens no window. The library wants only an absolute path there
+/// (it then finds no display socket and says nothing), so an unset variable
+/// is set to the temporary directory. Done first in `main`, before any
+/// thread exists, since changing the environment races with other threads.
+fn quiet_headless_vulkan() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
+    }
+}
+
 fn main() {
+    quiet_headless_vulkan();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Mesh(a) => cmd_mesh::run(a),

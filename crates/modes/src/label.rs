@@ -1,7 +1,6 @@
 //! Names for mode shapes, from the free-surface shape alone.
 //!
-//! A free surface whose outline is a disc (area `pi/4` of its bounding
-//! square to 3 %, sides equal to 3 %) is labelled by its dominant
+//! A free surface whose outline is a disc is labelled by its dominant
 //! azimuthal order `m` (the share of the shape's `M`-norm carried by
 //! `cos m theta, sin m theta` on rings around the centre): `m = 0` is
 //! axisymmetric, `m >= 1` azimuthal. Any other outline is labelled by the
@@ -47,17 +46,8 @@ pub fn label(xy: &[[f64; 2]], w: &[f64], phi: &[f64], axis: Option<usize>) -> La
     }
     let size = [hi[0] - lo[0], hi[1] - lo[1]];
     let norm2: f64 = phi.iter().zip(w).map(|(f, w)| w * f * f).sum();
-    let square = (size[0] - size[1]).abs() <= 0.03 * size[0].max(size[1]);
-    let disc = (area / (size[0] * size[1]) - PI / 4.0).abs() <= 0.03 * PI / 4.0;
-    if square && disc {
-        return round(
-            xy,
-            w,
-            phi,
-            [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])],
-            0.5 * size[0],
-            norm2,
-        );
+    if let Some((centre, radius)) = disc(xy, w, area) {
+        return round(xy, w, phi, centre, radius, norm2);
     }
     let mut best = (0, 0, -1.0);
     for m in 0..=4u32 {
@@ -101,6 +91,38 @@ pub fn label(xy: &[[f64; 2]], w: &[f64], phi: &[f64], axis: Option<usize>) -> La
         fit,
         text: format!("{kind} {count}"),
     }
+}
+
+/// The centre and radius of the outline when it is a disc, from the
+/// surface's second moments about its centroid: isotropic (`Ixx`, `Iyy`
+/// equal and `Ixy` zero, to 3 % of the larger) and as compact as a disc,
+/// `A^2 / (2 pi J) >= 0.97` with `J = Ixx + Iyy` (1 for a disc, 0.955 for a
+/// square, less for anything longer). Moments, not the outline's extent:
+/// the grid's nodes at the rim carry slivers of cut cells, so the nodes'
+/// bounding box is up to a cell wider than the disc (the full diameter of a
+/// sphere for a surface below its equator), while the lumped weights
+/// integrate the moments to the discretisation's accuracy. The radius is
+/// the disc's of the same polar moment, `sqrt(2 J / A)`.
+fn disc(xy: &[[f64; 2]], w: &[f64], area: f64) -> Option<([f64; 2], f64)> {
+    if area <= 0.0 {
+        return None;
+    }
+    let mut c = [0.0; 2];
+    for (p, &wi) in xy.iter().zip(w) {
+        c[0] += wi * p[0] / area;
+        c[1] += wi * p[1] / area;
+    }
+    let (mut ixx, mut iyy, mut ixy) = (0.0, 0.0, 0.0);
+    for (p, &wi) in xy.iter().zip(w) {
+        let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
+        ixx += wi * dx * dx;
+        iyy += wi * dy * dy;
+        ixy += wi * dx * dy;
+    }
+    let (big, j) = (ixx.max(iyy), ixx + iyy);
+    let isotropic = (ixx - iyy).abs() <= 0.03 * big && ixy.abs() <= 0.03 * big;
+    let compact = area * area / (2.0 * PI * j) >= 0.97;
+    (j > 0.0 && isotropic && compact).then(|| (c, (2.0 * j / area).sqrt()))
 }
 
 /// The azimuthal order that carries most of `phi` on a disc of radius `r`
@@ -194,5 +216,28 @@ mod tests {
             .map(|p| (p[0] - 1.0).powi(2) + (p[1] - 1.0).powi(2) - 0.5)
             .collect();
         assert_eq!(label(&xy, &w, &phi, None).kind, "axisymmetric");
+    }
+
+    #[test]
+    fn a_disc_with_slivers_at_its_rim_is_round_and_a_square_is_not() {
+        // A disc of radius 0.8 inside a 2 x 2 grid whose nodes outside it
+        // keep a sliver of weight (as cut cells at a sphere's rim do): the
+        // nodes span the whole square, the moments are the disc's.
+        let (xy, mut w) = grid(2.0, 2.0, |_, _| true);
+        for (p, wi) in xy.iter().zip(w.iter_mut()) {
+            if (p[0] - 1.0).hypot(p[1] - 1.0) > 0.8 {
+                *wi *= 1e-6;
+            }
+        }
+        let phi: Vec<f64> = xy.iter().map(|p| p[1] - 1.0).collect();
+        let l = label(&xy, &w, &phi, None);
+        assert_eq!((l.kind.as_str(), l.m), ("azimuthal", 1), "{l:?}");
+        let c = disc(&xy, &w, w.iter().sum()).expect("a disc");
+        assert!((c.1 - 0.8).abs() < 0.02, "radius {}", c.1);
+        // A square (A^2 / (2 pi J) = 0.955) keeps the rectangular names.
+        let (xy, w) = grid(1.0, 1.0, |_, _| true);
+        assert!(disc(&xy, &w, w.iter().sum()).is_none());
+        let phi: Vec<f64> = xy.iter().map(|p| (PI * p[0]).cos()).collect();
+        assert_eq!(label(&xy, &w, &phi, None).text, "longitudinal 1");
     }
 }
