@@ -135,3 +135,53 @@ fn run_writes_its_plots_and_report_redraws_them_without_system_fonts() {
         &["not a run folder"],
     );
 }
+
+#[test]
+fn a_translating_motion_is_drawn_as_the_pivot_displacement() {
+    // The tiny box surged instead of pitched: no rotation angle to draw,
+    // the displacement (mm) instead, above the moment.
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("surge.toml");
+    let surge = TINY.replace(
+        "[motion.rotation]\naxis = [0.0, 1.0, 0.0]\namplitude_deg = 2.0\n",
+        "[motion.translation]\namplitude = [0.01, 0.0, 0.0]\n",
+    );
+    assert!(surge.contains("[motion.translation]"));
+    std::fs::write(&scene, surge).unwrap();
+    let run_dir = dir.path().join("run");
+    let res = slosh()
+        .args([
+            "run",
+            scene.to_str().unwrap(),
+            "-o",
+            run_dir.to_str().unwrap(),
+        ])
+        .args(["--progress", "quiet", "--backend", "cpu"])
+        .output()
+        .unwrap();
+    assert!(
+        res.status.success(),
+        "{}",
+        String::from_utf8_lossy(&res.stderr)
+    );
+    let plots = run_dir.join("plots");
+    assert_eq!(png_size(&plots.join("motion_moment.png")), (1200, 900));
+    let svg = std::fs::read_to_string(plots.join("motion_moment.svg")).unwrap();
+    assert!(svg.contains("pivot displacement (mm)") && svg.contains("dx (world frame)"));
+    assert!(!svg.contains("motion angle (deg)"));
+    // The column the panel draws: x = a sin(2 pi f t), a = 10 mm, f = 5 Hz.
+    let text = std::fs::read_to_string(run_dir.join("timeseries.csv")).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let (it, ix) = (0, head.iter().position(|h| *h == "dx").unwrap());
+    for l in lines {
+        let v: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
+        let want = 0.01 * (2.0 * std::f64::consts::PI * 5.0 * v[it]).sin();
+        assert!(
+            (v[ix] - want).abs() < 1e-12,
+            "t = {}: {} vs {want}",
+            v[it],
+            v[ix]
+        );
+    }
+}

@@ -69,17 +69,33 @@ pub fn run_report(dir: &Path) -> Result<Vec<PathBuf>> {
     };
     let mut written = Vec::new();
 
-    // Motion and moment, as the seed's figures 3 and 4.
-    let mut panels = vec![Panel {
-        x_label: "t (s)".into(),
-        y_label: "motion angle (deg)".into(),
-        series: vec![series(
-            "rotation angle",
-            &t,
-            column(&ts, "angle_deg", &ts_path)?,
-        )],
-        ..Default::default()
-    }];
+    // Motion and moment, as the seed's figures 3 and 4: the rotation angle
+    // unless the motion only translates, the pivot's displacement when it
+    // translates.
+    let angle = column(&ts, "angle_deg", &ts_path)?;
+    let translates = ts.column_index("dx").is_some();
+    let mut panels = Vec::new();
+    if !translates || angle.iter().any(|&a| a != 0.0) {
+        panels.push(Panel {
+            x_label: "t (s)".into(),
+            y_label: "motion angle (deg)".into(),
+            series: vec![series("rotation angle", &t, angle)],
+            ..Default::default()
+        });
+    }
+    if translates {
+        let mut s = Vec::new();
+        for c in ["dx", "dy", "dz"] {
+            let mm = column(&ts, c, &ts_path)?.iter().map(|v| 1e3 * v).collect();
+            s.push(series(&format!("{c} (world frame)"), &t, mm));
+        }
+        panels.push(Panel {
+            x_label: "t (s)".into(),
+            y_label: "pivot displacement (mm)".into(),
+            series: s,
+            ..Default::default()
+        });
+    }
     let filtered = dir.join(TIMESERIES_FILTERED);
     if filtered.is_file() {
         let tf = read(&filtered)?;
@@ -120,10 +136,11 @@ pub fn run_report(dir: &Path) -> Result<Vec<PathBuf>> {
             ..Default::default()
         });
     }
+    let height = 450 * panels.len() as u32;
     let fig = Figure {
         title: title("motion and moment"),
         panels,
-        size: (1200, 900),
+        size: (1200, height.max(450)),
     };
     written.extend(write_figure(&fig, &out.join(MOTION))?);
 

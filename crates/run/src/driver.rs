@@ -187,6 +187,7 @@ impl<B: Backend> Driver<'_, B> {
         let row = TimeSeriesRow {
             t,
             angle: frame.angle,
+            displacement: frame.displacement,
             rotation: frame.rotation,
             loads: self.cols.loads.then(|| self.sim.loads()),
             fluid_loads: self.cols.loads.then(|| self.sim.momentum_loads()),

@@ -18,6 +18,7 @@ fn row(t: f64, k: u64) -> TimeSeriesRow {
     TimeSeriesRow {
         t,
         angle: 0.1 * t,
+        displacement: [0.01 * t, -0.02 * t, 0.0],
         rotation: rot_z(PI / 2.0),
         loads: Some(Loads {
             force: [1.0, 2.0 + t, -3.0],
@@ -49,6 +50,7 @@ fn header_follows_output_switches() {
         loads: true,
         energies: true,
         audit: false,
+        displacement: false,
         probes: vec![],
     });
     assert_eq!(all.len(), 2 + 18 + 2 + 5);
@@ -60,6 +62,7 @@ fn header_follows_output_switches() {
         loads: false,
         energies: false,
         audit: false,
+        displacement: false,
         probes: vec![],
     });
     assert_eq!(
@@ -78,6 +81,7 @@ fn header_follows_output_switches() {
         loads: false,
         energies: true,
         audit: false,
+        displacement: false,
         probes: vec![],
     })
     .iter()
@@ -86,10 +90,32 @@ fn header_follows_output_switches() {
         loads: true,
         energies: false,
         audit: false,
+        displacement: false,
         probes: vec![],
     })
     .iter()
     .any(|c| c == "Epot"));
+}
+
+#[test]
+fn displacement_columns_only_with_a_translating_motion() {
+    let cols = Columns {
+        displacement: true,
+        ..Columns::default()
+    };
+    let h = timeseries_header(&cols);
+    assert_eq!(&h[..5], &["t", "angle_deg", "dx", "dy", "dz"]);
+    assert!(!timeseries_header(&Columns::default())
+        .iter()
+        .any(|c| c == "dx"));
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("timeseries.csv");
+    let mut w = TimeSeriesWriter::create(&p, cols).unwrap();
+    let r = row(0.25, 1);
+    w.write_row(&r).unwrap();
+    let tab = read_csv(&p).unwrap();
+    let get = |name: &str| tab.rows[0][tab.column_index(name).unwrap()];
+    assert_eq!([get("dx"), get("dy"), get("dz")], r.displacement);
 }
 
 #[test]
@@ -98,6 +124,7 @@ fn probe_columns_follow_the_scene_order() {
         loads: false,
         energies: false,
         audit: false,
+        displacement: false,
         probes: vec!["H2".into(), "P1".into()],
     });
     let at = |c: &str| h.iter().position(|a| a == c).unwrap();
@@ -115,6 +142,7 @@ fn rows_round_trip_exactly_with_world_frame_loads() {
             loads: true,
             energies: true,
             audit: false,
+            displacement: false,
             probes: vec![],
         },
     )
@@ -157,6 +185,7 @@ fn resume_truncates_to_checkpoint_rows() {
             loads: false,
             energies: true,
             audit: false,
+            displacement: false,
             probes: vec![],
         },
     )
@@ -175,6 +204,7 @@ fn resume_truncates_to_checkpoint_rows() {
             loads: false,
             energies: true,
             audit: false,
+            displacement: false,
             probes: vec![],
         },
         4,
@@ -193,6 +223,7 @@ fn resume_truncates_to_checkpoint_rows() {
             loads: true,
             energies: true,
             audit: false,
+            displacement: false,
             probes: vec![],
         },
         2,
@@ -206,6 +237,7 @@ fn resume_truncates_to_checkpoint_rows() {
             loads: false,
             energies: true,
             audit: false,
+            displacement: false,
             probes: vec![],
         },
         9,
@@ -225,6 +257,7 @@ fn filtered_moments_and_amplitudes() {
             loads: true,
             energies: false,
             audit: false,
+            displacement: false,
             probes: vec![],
         },
     )
@@ -277,6 +310,7 @@ fn filtered_moments_and_amplitudes() {
             loads: false,
             energies: true,
             audit: false,
+            displacement: false,
             probes: vec![],
         },
     )

@@ -302,14 +302,16 @@ fn unstable_case_fails_with_its_cause_and_a_loadable_state() {
 
 #[test]
 fn motion_table_is_found_beside_the_case() {
-    // Pitch 2 deg sin(2 pi 3 t) sampled every 5 ms over 0.1 s.
+    // Pitch 2 deg sin(2 pi 3 t) sampled every 5 ms over 0.1 s, and a
+    // surge at 2 mm/s (linear, so the spline is exact).
     let tmp = tempfile::tempdir().unwrap();
     let mut csv = String::from("t, roll_deg, pitch_deg, yaw_deg, x, y, z\n");
     for k in 0..=20 {
         let t = k as f64 * 0.005;
         csv.push_str(&format!(
-            "{t},0,{},0,0,0,0\n",
-            2.0 * (2.0 * PI * 3.0 * t).sin()
+            "{t},0,{},0,{},0,0\n",
+            2.0 * (2.0 * PI * 3.0 * t).sin(),
+            0.002 * t
         ));
     }
     std::fs::write(tmp.path().join("pitch.csv"), csv).unwrap();
@@ -336,6 +338,15 @@ fn motion_table_is_found_beside_the_case() {
         assert!(
             (ai - 2.0 * (2.0 * PI * 3.0 * ti).sin()).abs() < 1e-3,
             "t = {ti}: {ai}"
+        );
+    }
+    // The pivot's displacement, with a table (and only then, or with a
+    // harmonic translation).
+    let (dx, dy) = (ts.column("dx").unwrap(), ts.column("dy").unwrap());
+    for ((ti, x), y) in t.iter().zip(&dx).zip(&dy) {
+        assert!(
+            (x - 0.002 * ti).abs() < 1e-12 && *y == 0.0,
+            "t = {ti}: {x}, {y}"
         );
     }
 }

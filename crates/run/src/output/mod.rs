@@ -11,6 +11,7 @@
 //! |---|---|
 //! | `t` | time (s) |
 //! | `angle_deg` | rotation angle of the motion law (deg) |
+//! | `dx, dy, dz` | displacement of the pivot, world frame (m) — only when the motion translates (`motion.translation` or `motion.table`) |
 //! | `Fx, Fy, Fz` | fluid force on the tank, tank frame (N) — `output.loads` |
 //! | `Mx, My, Mz` | moment about the pivot, tank frame (N m) — `output.loads` |
 //! | `Fx_world, Fy_world, Fz_world` | the force, world frame (N) — `output.loads` |
@@ -93,6 +94,9 @@ pub struct Columns {
     pub energies: bool,
     /// Energy audit (`output.energy_audit`).
     pub audit: bool,
+    /// The pivot's displacement (a motion that translates:
+    /// `motion.translation` or `motion.table`).
+    pub displacement: bool,
     /// Probe names (`[[probes]]`): one `probe_<name>` column each.
     pub probes: Vec<String>,
 }
@@ -105,6 +109,7 @@ impl Columns {
             loads: o.loads,
             energies: o.energies,
             audit: o.energy_audit,
+            displacement: scene.motion.translation.is_some() || scene.motion.table.is_some(),
             probes: scene.probes.iter().map(|p| p.name.clone()).collect(),
         }
     }
@@ -113,6 +118,9 @@ impl Columns {
 /// Header of `timeseries.csv` for the given column groups.
 pub fn timeseries_header(cols: &Columns) -> Vec<String> {
     let mut h = vec!["t", "angle_deg"];
+    if cols.displacement {
+        h.extend(["dx", "dy", "dz"]);
+    }
     if cols.loads {
         h.extend([
             "Fx", "Fy", "Fz", "Mx", "My", "Mz", "Fx_world", "Fy_world", "Fz_world", "Mx_world",
@@ -148,6 +156,8 @@ pub struct TimeSeriesRow {
     pub t: f64,
     /// Motion angle (rad).
     pub angle: f64,
+    /// Displacement of the pivot, world frame (m).
+    pub displacement: [f64; 3],
     /// Rotation world-from-tank at `t`, for the world-frame loads.
     pub rotation: [[f64; 3]; 3],
     /// Loads from the wall pressure, when the output is on.
@@ -181,6 +191,9 @@ impl TimeSeriesRow {
     /// The row's cells as text, in [`timeseries_header`] order.
     fn cells(&self, cols: &Columns) -> Vec<String> {
         let mut c = vec![fmt_num(self.t), fmt_num(self.angle.to_degrees())];
+        if cols.displacement {
+            c.extend(self.displacement.iter().map(|&v| fmt_num(v)));
+        }
         if cols.loads {
             let l = self.loads.unwrap_or_default();
             let fw = rotate(&self.rotation, l.force);
