@@ -3,7 +3,7 @@
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use slosh_case::{Case, Scene};
-use slosh_run::output::{ForcingRatio, LinearModes, RunReport};
+use slosh_run::output::{AxisMode, ForcingRatio, LinearModes, RunReport};
 use slosh_run::progress::ProgressMode;
 use slosh_run::{run_case, run_case_on, RunOptions};
 use std::path::{Path, PathBuf};
@@ -248,6 +248,15 @@ fn linear_modes(case: &Case, case_dir: &Path, progress: ProgressMode) -> Option<
                         motion: f.motion,
                         frequency_hz: f.frequency_hz,
                         ratio_to_first_mode: f.ratio_to_first_mode,
+                    })
+                    .collect(),
+                along: m
+                    .along
+                    .into_iter()
+                    .map(|a| AxisMode {
+                        axis: ["x", "y"][a.axis].into(),
+                        frequency_hz: a.frequency_hz,
+                        mode: a.label,
                     })
                     .collect(),
             })

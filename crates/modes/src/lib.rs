@@ -40,7 +40,7 @@ pub mod scene;
 
 pub use error::{ModesError, Result};
 pub use label::Label;
-pub use scene::{first_mode, scene_modes, FirstMode, Forcing, SceneModes};
+pub use scene::{first_mode, scene_modes, sways_along, AxisMode, FirstMode, Forcing, SceneModes};
 
 use serde::Serialize;
 use slosh_geom::{Aabb, Sdf};

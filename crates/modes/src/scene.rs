@@ -133,27 +133,108 @@ pub struct FirstMode {
     pub cells_across_depth: usize,
     /// The scene's forcings against it.
     pub forcing: Vec<Forcing>,
+    /// The lowest mode that sways the liquid along `x` and the one along
+    /// `y` ([`sways_along`]), among the [`QUICK_MODES`] lowest: what a
+    /// horizontal force on the tank rings at once the motion stops.
+    pub along: Vec<AxisMode>,
 }
+
+/// The lowest mode swaying the liquid along a horizontal axis.
+#[derive(Debug, Clone, Serialize)]
+pub struct AxisMode {
+    /// 0: `x`, 1: `y` (tank frame).
+    pub axis: usize,
+    /// Frequency (Hz).
+    pub frequency_hz: f64,
+    /// Its label (`longitudinal 1`, `azimuthal 1`, ...).
+    pub label: String,
+}
+
+/// Whether a mode sways the liquid along `axis` (0: `x`, 1: `y`): one
+/// half-wave along it and none across (a rectangular outline's `(1, 0)`
+/// or `(0, 1)`), or a round outline's `azimuthal 1`, which does either.
+/// Those are the modes whose free surface has a first moment along the
+/// axis, so the horizontal force on the tank follows them.
+pub fn sways_along(label: &crate::Label, axis: usize) -> bool {
+    match label.kind.as_str() {
+        "azimuthal" => label.m == 1,
+        "axisymmetric" => false,
+        _ => (label.m, label.n) == if axis == 0 { (1, 0) } else { (0, 1) },
+    }
+}
+
+/// Modes [`first_mode`] computes: enough to hold the lowest swaying mode
+/// of each horizontal axis in the tanks of docs/modes.md (the seed tank's
+/// transverse 1 is its third).
+pub const QUICK_MODES: usize = 6;
 
 /// Cells across the depth of [`first_mode`]: the seed tank's first mode
 /// is then within 1 % of the fine-grid value (docs/modes.md).
 pub const QUICK_CELLS_ACROSS_DEPTH: usize = 8;
 
 /// The scene's first sloshing mode on a coarse grid
-/// ([`QUICK_CELLS_ACROSS_DEPTH`], cut cells split twice).
+/// ([`QUICK_CELLS_ACROSS_DEPTH`], cut cells split twice), and the lowest
+/// swaying mode of each horizontal axis among the [`QUICK_MODES`] lowest.
 pub fn first_mode(scene: &Scene, scene_dir: &Path) -> Result<FirstMode> {
     let opts = Options {
         cells_across_depth: QUICK_CELLS_ACROSS_DEPTH,
-        modes: 1,
+        modes: QUICK_MODES,
         refine: 2,
         ..Options::default()
     };
     let m = scene_modes(scene, scene_dir, &opts)?;
     let first = &m.modes.modes[0];
+    let along = (0..2)
+        .filter_map(|axis| {
+            let md = m
+                .modes
+                .modes
+                .iter()
+                .find(|md| sways_along(&md.label, axis))?;
+            Some(AxisMode {
+                axis,
+                frequency_hz: md.frequency_hz,
+                label: md.label.text.clone(),
+            })
+        })
+        .collect();
     Ok(FirstMode {
         frequency_hz: first.frequency_hz,
         label: first.label.text.clone(),
         cells_across_depth: opts.cells_across_depth,
         forcing: m.forcing,
+        along,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn label(kind: &str, m: u32, n: u32) -> crate::Label {
+        crate::Label {
+            kind: kind.into(),
+            m,
+            n,
+            fit: 1.0,
+            text: String::new(),
+        }
+    }
+
+    #[test]
+    fn a_mode_sways_along_an_axis_with_one_half_wave_along_it_only() {
+        assert!(sways_along(&label("longitudinal", 1, 0), 0));
+        assert!(!sways_along(&label("longitudinal", 1, 0), 1));
+        assert!(sways_along(&label("transverse", 0, 1), 1));
+        // Along a tank whose axis is y the same pattern is named
+        // longitudinal: the half-waves decide, not the name.
+        assert!(sways_along(&label("longitudinal", 0, 1), 1));
+        assert!(!sways_along(&label("longitudinal", 2, 0), 0));
+        assert!(!sways_along(&label("mixed", 1, 1), 0));
+        assert!(
+            sways_along(&label("azimuthal", 1, 0), 0) && sways_along(&label("azimuthal", 1, 0), 1)
+        );
+        assert!(!sways_along(&label("azimuthal", 2, 0), 0));
+        assert!(!sways_along(&label("axisymmetric", 0, 0), 1));
+    }
 }

@@ -306,6 +306,7 @@ impl<B: Backend> Driver<'_, B> {
             self.case,
             &self.case_dir,
             &self.law,
+            self.report.linear_modes.as_ref(),
         );
         self.report.errors = figs;
         for n in notes {

@@ -378,6 +378,11 @@ fn run_report_json() {
                 frequency_hz: 0.57,
                 ratio_to_first_mode: 0.57 / 0.626,
             }],
+            along: vec![slosh_run::output::AxisMode {
+                axis: "x".into(),
+                frequency_hz: 0.626,
+                mode: "longitudinal 1".into(),
+            }],
         }),
         heads: None,
     };

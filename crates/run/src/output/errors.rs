@@ -5,11 +5,13 @@
 //!   load along gravity against the liquid's weight, pressure sensors
 //!   against `rho0 g (level - z)` and height gauges against the fill
 //!   level, each as a mean over the run's second half;
-//! - **free sloshing of a box** (a box without baffles, its motion ending
-//!   in a held pose before the end): the frequency of the horizontal wall
-//!   force after the motion has stopped against the linear first mode
-//!   `omega^2 = g k tanh(k h)`, `k = pi / L`, along the box's axis of the
-//!   larger response;
+//! - **free sloshing** (the motion ending in a held pose before the end):
+//!   the frequency of the horizontal wall force after the motion has
+//!   stopped, along the axis of the larger response, against the linear
+//!   mode that sways the liquid along that axis: for a box without baffles
+//!   the first mode `omega^2 = g k tanh(k h)`, `k = pi / L`; for any other
+//!   tank the lowest swaying mode that `slosh modes` found for run.json's
+//!   `linear_modes` (`along`), when the caller computed them;
 //! - **probes with a `reference`**: the RMS difference of the probe from
 //!   the reference series (linearly interpolated at the probe's samples)
 //!   over the times both cover.
@@ -50,6 +52,7 @@ pub fn figures(
     case: &Case,
     law: &MotionLaw,
     scene_dir: &Path,
+    modes: Option<&super::LinearModes>,
 ) -> (Vec<ErrorFigure>, Vec<String>) {
     let mut out = Vec::new();
     let mut notes = Vec::new();
@@ -62,7 +65,7 @@ pub fn figures(
     if law.is_still() && starts_level(case) {
         rest_figures(table, &t, case, &mut out);
     }
-    if let Some(f) = box_frequency(table, &t, case, law) {
+    if let Some(f) = frequency_figure(table, &t, case, law, modes) {
         out.push(f);
     }
     for p in &case.meta.scene.probes {
@@ -90,9 +93,10 @@ pub fn figures_of_run(
     case: &Case,
     case_dir: &Path,
     law: &MotionLaw,
+    modes: Option<&super::LinearModes>,
 ) -> (Vec<ErrorFigure>, Vec<String>) {
     match read_csv(timeseries) {
-        Ok(table) => figures(&table, case, law, case_dir),
+        Ok(table) => figures(&table, case, law, case_dir, modes),
         Err(e) => (Vec::new(), vec![format!("error figures not computed: {e}")]),
     }
 }
@@ -234,21 +238,18 @@ fn motion_stops(law: &MotionLaw, t0: f64, t1: f64) -> Option<f64> {
     }
 }
 
-fn box_frequency(table: &Table, t: &[f64], case: &Case, law: &MotionLaw) -> Option<ErrorFigure> {
+fn frequency_figure(
+    table: &Table,
+    t: &[f64],
+    case: &Case,
+    law: &MotionLaw,
+    modes: Option<&super::LinearModes>,
+) -> Option<ErrorFigure> {
+    if law.is_still() {
+        return None;
+    }
     let scene = &case.meta.scene;
-    let Tank::Box { size, baffles } = &scene.tank else {
-        return None;
-    };
-    if !baffles.is_empty() || law.is_still() {
-        return None;
-    }
-    let (t_first, t_last) = (t[0], *t.last().unwrap());
-    let stop = motion_stops(law, t_first, t_last)?;
-    let gn = norm(scene.gravity);
-    let depth = case.meta.fill_level - case.meta.tank_min[2];
-    if gn == 0.0 || depth <= 0.0 {
-        return None;
-    }
+    let stop = motion_stops(law, t[0], *t.last()?)?;
     let idx: Vec<usize> = (0..t.len()).filter(|&i| t[i] > stop).collect();
     let tw: Vec<f64> = idx.iter().map(|&i| t[i]).collect();
     // The horizontal axis with the larger force response.
@@ -265,9 +266,35 @@ fn box_frequency(table: &Table, t: &[f64], case: &Case, law: &MotionLaw) -> Opti
         }
     }
     let (axis, y, _) = best?;
-    let l = size[axis];
-    let k = std::f64::consts::PI / l;
-    let omega = (gn * k * (k * depth).tanh()).sqrt();
+    let axis_name = ["x", "y"][axis];
+    let (omega, what) = match (&scene.tank, modes) {
+        (Tank::Box { size, baffles }, _) if baffles.is_empty() => {
+            let gn = norm(scene.gravity);
+            let depth = case.meta.fill_level - case.meta.tank_min[2];
+            if gn == 0.0 || depth <= 0.0 {
+                return None;
+            }
+            let l = size[axis];
+            let k = std::f64::consts::PI / l;
+            (
+                (gn * k * (k * depth).tanh()).sqrt(),
+                format!(
+                    "frequency (Hz) of the wall force along {axis_name} after the motion stops against the linear first mode, L = {l} m, h = {depth:.4} m"
+                ),
+            )
+        }
+        (_, Some(m)) => {
+            let a = m.along.iter().find(|a| a.axis == axis_name)?;
+            (
+                2.0 * std::f64::consts::PI * a.frequency_hz,
+                format!(
+                    "frequency (Hz) of the wall force along {axis_name} after the motion stops against the tank's linear mode {} (slosh modes, {} cells across the depth)",
+                    a.mode, m.cells_across_depth
+                ),
+            )
+        }
+        _ => return None,
+    };
     let period = 2.0 * std::f64::consts::PI / omega;
     if tw.len() < 16 || tw.last()? - tw[0] < 1.5 * period {
         return None;
@@ -280,10 +307,7 @@ fn box_frequency(table: &Table, t: &[f64], case: &Case, law: &MotionLaw) -> Opti
         measured: w / (2.0 * std::f64::consts::PI),
         reference: omega / (2.0 * std::f64::consts::PI),
         window: [tw[0], *tw.last()?],
-        what: format!(
-            "frequency (Hz) of the wall force along {} after the motion stops against the linear first mode, L = {l} m, h = {depth:.4} m",
-            ["x", "y"][axis]
-        ),
+        what,
     })
 }
 

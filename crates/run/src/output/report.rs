@@ -212,6 +212,24 @@ pub struct LinearModes {
     pub cells_across_depth: usize,
     /// The scene's periodic motions against it.
     pub forcing: Vec<ForcingRatio>,
+    /// The lowest mode swaying the liquid along `x` and along `y` (where
+    /// the modes computed hold one): the reference of `slosh.frequency`
+    /// for a tank other than a plain box.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub along: Vec<AxisMode>,
+}
+
+/// The lowest mode swaying the liquid along a horizontal axis of the tank
+/// frame (one half-wave along it and none across, or a round surface's
+/// `azimuthal 1`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AxisMode {
+    /// `x` or `y`.
+    pub axis: String,
+    /// Its frequency (Hz).
+    pub frequency_hz: f64,
+    /// Its shape (`longitudinal 1`, `transverse 1`, `azimuthal 1`, ...).
+    pub mode: String,
 }
 
 /// A periodic motion of the scene against the first mode.
