@@ -65,8 +65,10 @@ pub fn figures(
     if law.is_still() && starts_level(case) {
         rest_figures(table, &t, case, &mut out);
     }
-    if let Some(f) = frequency_figure(table, &t, case, law, modes) {
-        out.push(f);
+    match frequency_figure(table, &t, case, law, modes) {
+        Some(Ok(f)) => out.push(f),
+        Some(Err(note)) => notes.push(note),
+        None => {}
     }
     for p in &case.meta.scene.probes {
         let Some(r) = &p.reference else { continue };
@@ -238,36 +240,16 @@ fn motion_stops(law: &MotionLaw, t0: f64, t1: f64) -> Option<f64> {
     }
 }
 
-fn frequency_figure(
-    table: &Table,
-    t: &[f64],
+/// The reference of the free-sloshing frequency along `axis` (0: x,
+/// 1: y): `omega` (rad/s) and what it is, in words.
+fn reference_omega(
     case: &Case,
-    law: &MotionLaw,
+    axis: usize,
     modes: Option<&super::LinearModes>,
-) -> Option<ErrorFigure> {
-    if law.is_still() {
-        return None;
-    }
+) -> Option<(f64, String)> {
     let scene = &case.meta.scene;
-    let stop = motion_stops(law, t[0], *t.last()?)?;
-    let idx: Vec<usize> = (0..t.len()).filter(|&i| t[i] > stop).collect();
-    let tw: Vec<f64> = idx.iter().map(|&i| t[i]).collect();
-    // The horizontal axis with the larger force response.
-    let mut best: Option<(usize, Vec<f64>, f64)> = None;
-    for (axis, name) in [(0usize, "Fx"), (1, "Fy")] {
-        let Some(c) = table.column(name) else {
-            continue;
-        };
-        let y: Vec<f64> = idx.iter().map(|&i| c[i]).collect();
-        let mean = y.iter().sum::<f64>() / y.len().max(1) as f64;
-        let var = y.iter().map(|v| (v - mean).powi(2)).sum::<f64>();
-        if best.as_ref().is_none_or(|b| var > b.2) {
-            best = Some((axis, y, var));
-        }
-    }
-    let (axis, y, _) = best?;
     let axis_name = ["x", "y"][axis];
-    let (omega, what) = match (&scene.tank, modes) {
+    match (&scene.tank, modes) {
         (Tank::Box { size, baffles }, _) if baffles.is_empty() => {
             let gn = norm(scene.gravity);
             let depth = case.meta.fill_level - case.meta.tank_min[2];
@@ -276,31 +258,127 @@ fn frequency_figure(
             }
             let l = size[axis];
             let k = std::f64::consts::PI / l;
-            (
+            Some((
                 (gn * k * (k * depth).tanh()).sqrt(),
                 format!(
                     "frequency (Hz) of the wall force along {axis_name} after the motion stops against the linear first mode, L = {l} m, h = {depth:.4} m"
                 ),
-            )
+            ))
         }
         (_, Some(m)) => {
             let a = m.along.iter().find(|a| a.axis == axis_name)?;
-            (
+            Some((
                 2.0 * std::f64::consts::PI * a.frequency_hz,
                 format!(
                     "frequency (Hz) of the wall force along {axis_name} after the motion stops against the tank's linear mode {} (slosh modes, {} cells across the depth)",
                     a.mode, m.cells_across_depth
                 ),
-            )
+            ))
         }
-        _ => return None,
+        _ => None,
+    }
+}
+
+/// Variance of `y` after a moving average over `width` (s): the part of
+/// the signal slower than the acoustic noise of the wall force.
+fn smooth_variance(t: &[f64], y: &[f64], width: f64) -> f64 {
+    let n = y.len();
+    if n < 2 {
+        return 0.0;
+    }
+    let dt = (t[n - 1] - t[0]) / (n - 1) as f64;
+    let k = ((width / dt).round() as usize).clamp(1, n);
+    let mut sums = vec![0.0; n + 1];
+    for i in 0..n {
+        sums[i + 1] = sums[i] + y[i];
+    }
+    let m: Vec<f64> = (0..=n - k)
+        .map(|i| (sums[i + k] - sums[i]) / k as f64)
+        .collect();
+    let mean = m.iter().sum::<f64>() / m.len() as f64;
+    m.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / m.len() as f64
+}
+
+/// The horizontal tank-frame axis (0: x, 1: y) the motion pushed the
+/// liquid along: the larger swing, over the motion up to `stop`, of the
+/// body force per unit mass at the pivot, `R^T g - a` (gravity seen from
+/// the tilted tank less the pivot's acceleration), from its value at the
+/// start. A pitch about `y` pushes along `x`, a roll about `x` or a sway
+/// along `y`. `None` when neither moves (a motion about `z` only).
+fn excited_axis(law: &MotionLaw, g: [f64; 3], t0: f64, stop: f64) -> Option<usize> {
+    let force = |t: f64| {
+        let f = law.frame(t);
+        let r = f.rotation;
+        [0, 1].map(|k| r[0][k] * g[0] + r[1][k] * g[1] + r[2][k] * g[2] - f.accel[k])
     };
+    let f0 = force(t0);
+    let n = ((stop - t0) / 1e-3).ceil().max(1.0) as usize;
+    let mut swing = [0.0f64; 2];
+    for i in 0..=n {
+        let f = force(t0 + (stop - t0) * i as f64 / n as f64);
+        for k in 0..2 {
+            swing[k] = swing[k].max((f[k] - f0[k]).abs());
+        }
+    }
+    let big = swing[0].max(swing[1]);
+    (big > 1e-9 * norm(g).max(1.0)).then(|| usize::from(swing[1] > swing[0]))
+}
+
+/// The free-sloshing figure: `None` where it does not apply, `Some(Err)`
+/// with a note where it applies but the fit found no sloshing peak.
+fn frequency_figure(
+    table: &Table,
+    t: &[f64],
+    case: &Case,
+    law: &MotionLaw,
+    modes: Option<&super::LinearModes>,
+) -> Option<Result<ErrorFigure, String>> {
+    if law.is_still() {
+        return None;
+    }
+    let stop = motion_stops(law, t[0], *t.last()?)?;
+    let idx: Vec<usize> = (0..t.len()).filter(|&i| t[i] > stop).collect();
+    let tw: Vec<f64> = idx.iter().map(|&i| t[i]).collect();
+    // The axis the motion pushed the liquid along; else (a motion that
+    // pushes along neither) the one whose force swings more at the sloshing
+    // frequencies: each force smoothed over a quarter of its axis's linear
+    // period first, since the acoustic noise of a weak axis can outweigh
+    // the sloshing of the other. Not the larger response alone: where the
+    // two axes' modes are close (a tank about as wide as long), the lattice
+    // can ring the mode across as much as the one the motion drove.
+    let excited = excited_axis(law, case.meta.scene.gravity, t[0], stop);
+    let mut best: Option<(usize, Vec<f64>, f64, f64, String)> = None;
+    for (axis, name) in [(0usize, "Fx"), (1, "Fy")] {
+        if excited.is_some_and(|e| e != axis) {
+            continue;
+        }
+        let (Some(c), Some((omega, what))) =
+            (table.column(name), reference_omega(case, axis, modes))
+        else {
+            continue;
+        };
+        let y: Vec<f64> = idx.iter().map(|&i| c[i]).collect();
+        let var = smooth_variance(&tw, &y, 0.25 * 2.0 * std::f64::consts::PI / omega);
+        if best.as_ref().is_none_or(|b| var > b.2) {
+            best = Some((axis, y, var, omega, what));
+        }
+    }
+    let (axis, y, _, omega, what) = best?;
     let period = 2.0 * std::f64::consts::PI / omega;
     if tw.len() < 16 || tw.last()? - tw[0] < 1.5 * period {
         return None;
     }
-    let w = slosh_solver::signal::fitted_omega(&tw, &y, 0.5 * omega, 1.5 * omega);
-    Some(ErrorFigure {
+    let (lo, hi) = (0.5 * omega, 1.5 * omega);
+    let w = slosh_solver::signal::fitted_omega(&tw, &y, lo, hi);
+    if (w - lo).min(hi - w) < 1e-6 * (hi - lo) {
+        return Some(Err(format!(
+            "slosh.frequency: the wall force along {} after t = {:.3} s has no peak between 0.5 and 1.5 times the linear {:.4} Hz (the fit ends at the range's edge): no figure",
+            ["x", "y"][axis],
+            tw[0],
+            omega / (2.0 * std::f64::consts::PI)
+        )));
+    }
+    Some(Ok(ErrorFigure {
         name: "slosh.frequency".into(),
         value: (w - omega) / omega,
         unit: "relative".into(),
@@ -308,7 +386,7 @@ fn frequency_figure(
         reference: omega / (2.0 * std::f64::consts::PI),
         window: [tw[0], *tw.last()?],
         what,
-    })
+    }))
 }
 
 /// Read column `column` of a reference table (see
@@ -454,6 +532,30 @@ mod tests {
         assert!(reference_series(&q, "h")
             .unwrap_err()
             .contains("increasing"));
+    }
+
+    #[test]
+    fn smoothing_keeps_the_sloshing_and_drops_the_acoustic_swing() {
+        // A weak 2.5 Hz slosh against a stronger 33 Hz ringing, sampled at
+        // 2 ms over 1 s: raw, the ringing has nine times the variance;
+        // smoothed over a quarter of the slosh's period (0.1 s, 3.3 periods
+        // of the ringing), the slosh keeps sinc(1/4)^2 = 0.81 of its
+        // variance and the ringing drops below a tenth of it.
+        let t: Vec<f64> = (0..=500).map(|k| k as f64 * 0.002).collect();
+        let w = |f: f64| 2.0 * std::f64::consts::PI * f;
+        let slosh: Vec<f64> = t.iter().map(|x| 0.1 * (w(2.5) * x).sin()).collect();
+        let ring: Vec<f64> = t.iter().map(|x| 0.3 * (w(33.0) * x).sin()).collect();
+        let (vs, vr) = (
+            smooth_variance(&t, &slosh, 0.1),
+            smooth_variance(&t, &ring, 0.1),
+        );
+        assert!(
+            (vs / 0.005 - 0.81).abs() < 0.08,
+            "slosh keeps {}",
+            vs / 0.005
+        );
+        assert!(vr < 0.1 * vs, "ringing {vr} against {vs}");
+        assert!((smooth_variance(&t, &ring, 0.002) / 0.045 - 1.0).abs() < 0.01);
     }
 
     #[test]
