@@ -125,7 +125,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         _ => ProgressMode::Auto,
     };
     let mut recorded = None;
-    let (case, case_dir, out_dir, resume) = if let Some(dir) = &a.resume {
+    let (case, case_dir, out_dir, resume, seeding) = if let Some(dir) = &a.resume {
         let case_path = dir.join(CASE_COPY);
         let case = Case::read(&case_path)
             .with_context(|| format!("resuming {}: reading its case file", dir.display()))?;
@@ -133,14 +133,27 @@ pub fn run(a: RunArgs) -> Result<()> {
         // rest of them again and refuses a conflicting end time).
         let report = RunReport::read(&dir.join(slosh_run::output::RUN_JSON))
             .with_context(|| format!("resuming {}", dir.display()))?;
+        // The seeding's notes, which only the first start could make.
+        let seeding: Vec<String> = report
+            .warnings
+            .iter()
+            .filter(|w| w.starts_with(SEEDING_NOTE))
+            .cloned()
+            .collect();
         recorded = Some(report);
-        (case, dir.clone(), dir.clone(), true)
+        (case, dir.clone(), dir.clone(), true, seeding)
     } else {
         // Refuse an occupied run folder before any heavy work.
         if let Some(out) = &a.output {
             refuse_occupied(out, a.force)?;
         }
-        let (case, case_dir) = load_input(a.input.as_deref())?;
+        let (case, case_dir, notes) = load_input(a.input.as_deref())?;
+        let seeding: Vec<String> = notes.iter().map(|w| format!("{SEEDING_NOTE}{w}")).collect();
+        if progress != ProgressMode::Quiet {
+            for w in &seeding {
+                eprintln!("warning: {w}");
+            }
+        }
         let out = a
             .output
             .clone()
@@ -150,7 +163,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
         case.write(&out.join(CASE_COPY))
             .with_context(|| format!("writing {}", out.join(CASE_COPY).display()))?;
-        (case, case_dir, out, false)
+        (case, case_dir, out, false, seeding)
     };
     let opts = RunOptions {
         out_dir: out_dir.clone(),
@@ -163,6 +176,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         max_steps: a.max_steps,
         linear_modes: linear_modes(&case, &case_dir, progress),
         adapter: a.adapter.clone(),
+        warnings: seeding,
     };
     if !resume && progress != ProgressMode::Quiet {
         eprintln!(
@@ -311,14 +325,18 @@ fn summary_line(r: &RunReport) -> String {
     s
 }
 
-/// The case to run and the folder its relative paths refer to.
-fn load_input(input: Option<&Path>) -> Result<(Case, PathBuf)> {
+/// How run.json's `warnings` mark a note of the seeding.
+const SEEDING_NOTE: &str = "seeding: ";
+
+/// The case to run, the folder its relative paths refer to, and the
+/// seeding's warnings (none for a case file).
+fn load_input(input: Option<&Path>) -> Result<(Case, PathBuf, Vec<String>)> {
     match input {
         None => {
             let scene = Scene::default_scene();
             scene.validate()?;
-            let (case, _) = crate::cmd_seed::seed_scene(&scene, Path::new("."))?;
-            Ok((case, PathBuf::from(".")))
+            let (case, r) = crate::cmd_seed::seed_scene(&scene, Path::new("."))?;
+            Ok((case, PathBuf::from("."), r.warnings))
         }
         Some(p) => {
             let dir = p
@@ -328,11 +346,11 @@ fn load_input(input: Option<&Path>) -> Result<(Case, PathBuf)> {
             match p.extension().and_then(|e| e.to_str()) {
                 Some("npz") => {
                     let case = Case::read(p).with_context(|| format!("reading {}", p.display()))?;
-                    Ok((case, dir))
+                    Ok((case, dir, Vec::new()))
                 }
                 Some("toml") => {
-                    let (case, _) = crate::cmd_seed::seed_scene_file(p)?;
-                    Ok((case, dir))
+                    let (case, r) = crate::cmd_seed::seed_scene_file(p)?;
+                    Ok((case, dir, r.warnings))
                 }
                 _ => bail!(
                     "{}: expected a scene (.toml) or a case file (.npz)",

@@ -146,3 +146,65 @@ fn short_run_writes_a_complete_run_folder() {
         &["--force"],
     );
 }
+
+#[test]
+fn a_seeding_warning_is_said_and_kept_in_run_json_across_a_resume() {
+    // SMALL's box with 2 spacings of water: the liquid is thinner than
+    // the kernel (slosh_seed::THIN_LIQUID), which the seeding warns of.
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("film.toml");
+    std::fs::write(&scene, SMALL.replace("level = -0.05", "level = -0.11")).unwrap();
+    let run_dir = dir.path().join("run");
+    let res = slosh()
+        .args([
+            "run",
+            scene.to_str().unwrap(),
+            "-o",
+            run_dir.to_str().unwrap(),
+        ])
+        .args(["--progress", "log", "--backend", "cpu", "--max-steps", "2"])
+        .output()
+        .unwrap();
+    // Stopped after two steps (status interrupted, exit code 1).
+    let err = String::from_utf8_lossy(&res.stderr);
+    assert!(err.contains("interrupted"), "{err}");
+    assert!(
+        err.contains("warning: seeding: the liquid is thin"),
+        "{err}"
+    );
+    let warnings = |dir: &Path| -> Vec<String> {
+        let v: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("run.json")).unwrap()).unwrap();
+        v["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|w| w.as_str().unwrap().to_string())
+            .collect()
+    };
+    let before = warnings(&run_dir);
+    assert!(
+        before
+            .iter()
+            .any(|w| w.starts_with("seeding: the liquid is thin")),
+        "{before:?}"
+    );
+    // The resumed run, to the end, seeds nothing and keeps the note.
+    let res = slosh()
+        .args(["run", "--resume", run_dir.to_str().unwrap()])
+        .args(["--progress", "quiet"])
+        .output()
+        .unwrap();
+    assert!(
+        res.status.success(),
+        "{}",
+        String::from_utf8_lossy(&res.stderr)
+    );
+    assert_eq!(
+        warnings(&run_dir)
+            .iter()
+            .filter(|w| w.starts_with("seeding: "))
+            .count(),
+        1
+    );
+}

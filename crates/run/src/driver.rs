@@ -79,6 +79,9 @@ pub struct RunOptions {
     /// The GPU adapter asked for; recorded in `run.json` so that a resume
     /// asks for it again (the GPU backend reads its choice itself).
     pub adapter: Option<String>,
+    /// Notes for run.json's `warnings` from before the run (the seeding's,
+    /// each as `seeding: ...`).
+    pub warnings: Vec<String>,
 }
 
 impl RunOptions {
@@ -94,6 +97,7 @@ impl RunOptions {
             max_steps: None,
             linear_modes: None,
             adapter: None,
+            warnings: Vec::new(),
         }
     }
 }

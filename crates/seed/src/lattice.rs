@@ -320,6 +320,10 @@ pub(crate) struct LiquidPoints {
     pub cut: Cut,
     /// The kept points.
     pub filled: Filled,
+    /// The largest depth of a kept point inside the liquid: its distance
+    /// to the nearest wall, obstacle, free surface or region face (m). The
+    /// liquid is about twice this thick where it is thickest.
+    pub deepest: f64,
 }
 
 /// A stage of [`crate::seed`]: the lattice of spacing `dr` over the tank,
@@ -392,9 +396,25 @@ pub(crate) fn fill_liquid(
             format!("{dr} m is too coarse: no lattice point lies dr/2 inside the liquid"),
         ));
     }
+    let walls = sdf.signed_distance_batch(&filled.points);
+    let deepest = filled
+        .points
+        .iter()
+        .zip(&walls)
+        .map(|(p, w)| {
+            let mut d = (-w).min(fill_level.level - p[2]);
+            if let Some(r) = liquid.region {
+                for (k, pk) in p.iter().enumerate() {
+                    d = d.min(pk - r.min[k]).min(r.max[k] - pk);
+                }
+            }
+            d
+        })
+        .fold(f64::NEG_INFINITY, f64::max);
     Ok(LiquidPoints {
         lattice,
         cut,
         filled,
+        deepest,
     })
 }

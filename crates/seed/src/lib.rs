@@ -116,6 +116,27 @@ pub fn rest_liquid(scene: &Scene, scene_dir: &Path) -> Result<RestLiquid> {
     })
 }
 
+/// Fewer than [`THIN_LIQUID`] spacings of depth at the liquid's deepest
+/// point: the kernel's support spans the whole liquid, the wall and free
+/// surface truncations meet, and no part of it is resolved.
+pub const THIN_LIQUID: f64 = 1.25;
+
+/// The warning for a liquid nowhere deeper than [`THIN_LIQUID`] spacings
+/// (a gap between two walls, a film), else `None`.
+fn thin_liquid(deepest: f64, dr: f64, h_over_dr: f64) -> Option<String> {
+    (deepest < THIN_LIQUID * dr).then(|| {
+        format!(
+            "the liquid is thin for the resolution: no particle lies deeper than {:.2} spacings \
+             ({deepest:.3e} m, dr = {dr:.3e} m) below a wall or the free surface, so the kernel's \
+             support (2h = {:.1} dr) spans the liquid and a run is unlikely to hold; refine \
+             resolution.dr (or particles_across_depth) until the liquid is at least three \
+             spacings thick",
+            deepest / dr,
+            2.0 * h_over_dr
+        )
+    })
+}
+
 /// Seed `scene` (relative paths taken from `scene_dir`, see
 /// [`tank::resolve_input`]) into a case in memory, with a report.
 ///
@@ -136,6 +157,9 @@ pub fn seed(scene: &Scene, scene_dir: &Path) -> Result<(Case, SeedReport)> {
     let relax = scene.resolution.relax;
     let mut points = lattice::fill_liquid(&liquid, &fill, &spacing, relax)?;
     let mut warnings = tank.warnings.clone();
+    if let Some(w) = thin_liquid(points.deepest, spacing.dr, scene.resolution.h_over_dr) {
+        warnings.push(w);
+    }
     let elements =
         elements::boundary_elements(scene, &tank, &liquid.obstacles, spacing.element_size)?;
     let h = scene.resolution.h_over_dr * spacing.dr;

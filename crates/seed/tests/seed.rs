@@ -626,3 +626,23 @@ fn particle_volumes_put_the_liquid_where_it_is() {
     );
     assert!(report.sampled_volume_error.abs() < 0.01);
 }
+
+#[test]
+fn a_liquid_thinner_than_the_kernel_is_warned_of() {
+    // A box floor covered 2 spacings deep: the deepest particle is half a
+    // spacing below the level and above the floor, the kernel's support
+    // spans the layer. Four spacings deep holds particles 1.5 dr inside.
+    let tank = Tank::Box {
+        size: [0.2, 0.2, 0.2],
+        baffles: Vec::new(),
+    };
+    let warned = |depth_dr: f64| {
+        let mut s = scene(tank.clone(), level(-0.1 + depth_dr * 0.01), 1.0);
+        s.resolution.particles_across_depth = None;
+        s.resolution.dr = Some(0.01);
+        let (_, r) = slosh_seed::seed(&s, Path::new(".")).unwrap();
+        r.warnings.iter().any(|w| w.contains("the liquid is thin"))
+    };
+    assert!(warned(2.0));
+    assert!(!warned(4.0));
+}

@@ -356,6 +356,7 @@ impl<'a, B: Backend> Driver<'a, B> {
         let snaps = snapshot_writer(&out, &s, &state)?;
         let mut report = new_report(case, &out, &sim, &state, &s)?;
         report.linear_modes = opts.linear_modes.clone();
+        report.warnings = opts.warnings.clone();
         let wall_before = state.wall_s;
         Ok(Driver {
             case,
