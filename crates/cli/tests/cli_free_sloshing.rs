@@ -4,7 +4,7 @@
 //! that axis (`linear_modes.along`).
 
 mod common;
-use common::slosh;
+use common::run_scene_ok;
 
 #[test]
 fn a_held_cylinder_reports_its_free_sloshing_frequency_against_its_mode() {
@@ -30,15 +30,10 @@ fn a_held_cylinder_reports_its_free_sloshing_frequency_against_its_mode() {
     )
     .unwrap();
     let run = dir.path().join("run");
-    let res = slosh()
-        .args(["run", scene.to_str().unwrap(), "-o", run.to_str().unwrap()])
-        .args(["--progress", "quiet", "--backend", "cpu", "--no-report"])
-        .output()
-        .unwrap();
-    assert!(
-        res.status.success(),
-        "{}",
-        String::from_utf8_lossy(&res.stderr)
+    run_scene_ok(
+        &scene,
+        &run,
+        &["--progress", "quiet", "--backend", "cpu", "--no-report"],
     );
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();

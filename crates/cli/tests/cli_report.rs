@@ -4,7 +4,7 @@
 use std::path::Path;
 
 mod common;
-use common::{assert_refused, slosh};
+use common::{assert_refused, run_scene_ok, slosh};
 
 /// A tiny pitched box, a few tens of steps.
 const TINY: &str = r#"
@@ -149,20 +149,10 @@ fn a_translating_motion_is_drawn_as_the_pivot_displacement() {
     assert!(surge.contains("[motion.translation]"));
     std::fs::write(&scene, surge).unwrap();
     let run_dir = dir.path().join("run");
-    let res = slosh()
-        .args([
-            "run",
-            scene.to_str().unwrap(),
-            "-o",
-            run_dir.to_str().unwrap(),
-        ])
-        .args(["--progress", "quiet", "--backend", "cpu"])
-        .output()
-        .unwrap();
-    assert!(
-        res.status.success(),
-        "{}",
-        String::from_utf8_lossy(&res.stderr)
+    run_scene_ok(
+        &scene,
+        &run_dir,
+        &["--progress", "quiet", "--backend", "cpu"],
     );
     let plots = run_dir.join("plots");
     assert_eq!(png_size(&plots.join("motion_moment.png")), (1200, 900));

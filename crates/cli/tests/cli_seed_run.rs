@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 mod common;
-use common::{assert_refused, slosh};
+use common::{assert_refused, run_scene, slosh};
 
 fn asset(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -155,16 +155,11 @@ fn a_seeding_warning_is_said_and_kept_in_run_json_across_a_resume() {
     let scene = dir.path().join("film.toml");
     std::fs::write(&scene, SMALL.replace("level = -0.05", "level = -0.11")).unwrap();
     let run_dir = dir.path().join("run");
-    let res = slosh()
-        .args([
-            "run",
-            scene.to_str().unwrap(),
-            "-o",
-            run_dir.to_str().unwrap(),
-        ])
-        .args(["--progress", "log", "--backend", "cpu", "--max-steps", "2"])
-        .output()
-        .unwrap();
+    let res = run_scene(
+        &scene,
+        &run_dir,
+        &["--progress", "log", "--backend", "cpu", "--max-steps", "2"],
+    );
     // Stopped after two steps (status interrupted, exit code 1).
     let err = String::from_utf8_lossy(&res.stderr);
     assert!(err.contains("interrupted"), "{err}");

@@ -81,3 +81,26 @@ pub fn assert_svg(path: &std::path::Path) -> String {
     );
     text
 }
+
+/// `slosh run scene -o out` with `extra` arguments; its output.
+pub fn run_scene(
+    scene: &std::path::Path,
+    out: &std::path::Path,
+    extra: &[&str],
+) -> std::process::Output {
+    slosh()
+        .args(["run", scene.to_str().unwrap(), "-o", out.to_str().unwrap()])
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+/// [`run_scene`], asserting that it succeeded (stderr on failure).
+pub fn run_scene_ok(scene: &std::path::Path, out: &std::path::Path, extra: &[&str]) {
+    let res = run_scene(scene, out, extra);
+    assert!(
+        res.status.success(),
+        "{}",
+        String::from_utf8_lossy(&res.stderr)
+    );
+}
