@@ -223,6 +223,30 @@ fn tick(v: f64) -> String {
     }
 }
 
+/// A tick label on a linear axis spanning `[a, b]`: one notation for the
+/// whole axis, so that its labels read alike (not `0.001` beside
+/// `8.00e-4`). Plain where the axis's largest magnitude is in
+/// `[1e-3, 1e5)`, with one decimal more than the tick step needs (trailing
+/// zeros trimmed); else scientific with two decimals.
+fn axis_tick(v: f64, (a, b): (f64, f64)) -> String {
+    let m = a.abs().max(b.abs());
+    let step = (b - a).abs() / 10.0;
+    if v == 0.0 || !(m.is_finite() && step > 0.0) {
+        return tick(v);
+    }
+    if (1e-3..1e5).contains(&m) {
+        let digits = (1.0 - step.log10().floor()).clamp(0.0, 9.0) as usize;
+        let t = format!("{v:.digits$}");
+        if t.contains('.') {
+            t.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            t
+        }
+    } else {
+        format!("{v:.2e}")
+    }
+}
+
 fn draw_err<E: std::error::Error + Send + Sync>(
     path: &Path,
     e: DrawingAreaErrorKind<E>,
@@ -285,24 +309,45 @@ fn draw_panel<DB: DrawingBackend>(
             .with_light_points(light)
     };
     match (panel.log_x, panel.log_y) {
-        (false, false) => fill(b.build_cartesian_2d(x0..x1, y0..y1)?, panel, &pts, y),
-        (true, false) => fill(b.build_cartesian_2d(log(x0, x1), y0..y1)?, panel, &pts, y),
-        (false, true) => fill(b.build_cartesian_2d(x0..x1, log(y0, y1))?, panel, &pts, y),
+        (false, false) => fill(
+            b.build_cartesian_2d(x0..x1, y0..y1)?,
+            panel,
+            &pts,
+            (x0, x1),
+            y,
+        ),
+        (true, false) => fill(
+            b.build_cartesian_2d(log(x0, x1), y0..y1)?,
+            panel,
+            &pts,
+            (x0, x1),
+            y,
+        ),
+        (false, true) => fill(
+            b.build_cartesian_2d(x0..x1, log(y0, y1))?,
+            panel,
+            &pts,
+            (x0, x1),
+            y,
+        ),
         (true, true) => fill(
             b.build_cartesian_2d(log(x0, x1), log(y0, y1))?,
             panel,
             &pts,
+            (x0, x1),
             y,
         ),
     }
 }
 
 /// Draw the mesh, the series (`pts`, those of `panel.series` on the axes)
-/// and the marks of `panel` into `chart`, whose ordinates span `y`.
+/// and the marks of `panel` into `chart`, whose abscissae span `x` and
+/// ordinates `y`.
 fn fill<'a, DB: DrawingBackend + 'a, X, Y>(
     mut chart: ChartContext<'a, DB, Cartesian2d<X, Y>>,
     panel: &Panel,
     pts: &[Vec<(f64, f64)>],
+    x: (f64, f64),
     (y0, y1): (f64, f64),
 ) -> std::result::Result<(), DrawingAreaErrorKind<DB::ErrorType>>
 where
@@ -313,8 +358,20 @@ where
         .configure_mesh()
         .x_desc(panel.x_label.as_str())
         .y_desc(panel.y_label.as_str())
-        .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| tick(*v))
+        .x_label_formatter(&|v| {
+            if panel.log_x {
+                tick(*v)
+            } else {
+                axis_tick(*v, x)
+            }
+        })
+        .y_label_formatter(&|v| {
+            if panel.log_y {
+                tick(*v)
+            } else {
+                axis_tick(*v, (y0, y1))
+            }
+        })
         .label_style((font::FAMILY, 18))
         .axis_desc_style((font::FAMILY, 20))
         .light_line_style(RGBColor(235, 235, 235))
@@ -423,6 +480,23 @@ mod tests {
         assert!(p.len() <= MAX_POINTS);
         assert!(p.contains(&(54_321.0, 9.0)));
         assert!(p.windows(2).all(|w| w[1].0 > w[0].0));
+    }
+
+    #[test]
+    fn an_axis_labels_its_ticks_in_one_notation() {
+        // The moment panel of a sphere's run: 1e-3 at the top, 2e-4 steps.
+        let span = (-3.5e-4, 1.15e-3);
+        let labels: Vec<String> = [-2e-4, 0.0, 4e-4, 1e-3]
+            .iter()
+            .map(|&v| axis_tick(v, span))
+            .collect();
+        assert_eq!(labels, ["-0.0002", "0", "0.0004", "0.001"]);
+        // Below 1e-3 everywhere: scientific throughout.
+        assert_eq!(axis_tick(2.5e-5, (0.0, 5e-5)), "2.50e-5");
+        assert_eq!(axis_tick(1.0e-5, (0.0, 5e-5)), "1.00e-5");
+        // Ordinary axes as before.
+        assert_eq!(axis_tick(0.25, (0.0, 1.0)), "0.25");
+        assert_eq!(axis_tick(420.0, (0.0, 800.0)), "420");
     }
 
     #[test]
