@@ -7,8 +7,8 @@
 //!   level, each as a mean over the run's second half;
 //! - **free sloshing** (the motion ending in a held pose before the end):
 //!   the frequency of the horizontal wall force after the motion has
-//!   stopped, along the axis of the larger response, against the linear
-//!   mode that sways the liquid along that axis: for a box without baffles
+//!   stopped, along the axis the motion pushed the liquid along, against
+//!   the linear mode that sways the liquid along it: for a box without baffles
 //!   the first mode `omega^2 = g k tanh(k h)`, `k = pi / L`; for any other
 //!   tank the lowest swaying mode that `slosh modes` found for run.json's
 //!   `linear_modes` (`along`), when the caller computed them;
