@@ -205,19 +205,23 @@ fn log_ticks(lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
     (bold, light)
 }
 
+/// `v` with `digits` decimals, trailing zeros (and a bare point) trimmed.
+fn plain(v: f64, digits: usize) -> String {
+    let t = format!("{v:.digits$}");
+    if t.contains('.') {
+        t.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        t
+    }
+}
+
 /// A tick label: three significant figures, plain where that reads well.
 fn tick(v: f64) -> String {
     let a = v.abs();
     if v == 0.0 {
         "0".into()
     } else if (1e-3..1e5).contains(&a) {
-        let digits = (2 - a.log10().floor() as i32).max(0) as usize;
-        let t = format!("{v:.digits$}");
-        if t.contains('.') {
-            t.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            t
-        }
+        plain(v, (2 - a.log10().floor() as i32).max(0) as usize)
     } else {
         format!("{v:.2e}")
     }
@@ -235,13 +239,7 @@ fn axis_tick(v: f64, (a, b): (f64, f64)) -> String {
         return tick(v);
     }
     if (1e-3..1e5).contains(&m) {
-        let digits = (1.0 - step.log10().floor()).clamp(0.0, 9.0) as usize;
-        let t = format!("{v:.digits$}");
-        if t.contains('.') {
-            t.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            t
-        }
+        plain(v, (1.0 - step.log10().floor()).clamp(0.0, 9.0) as usize)
     } else {
         format!("{v:.2e}")
     }

@@ -326,6 +326,19 @@ pub(crate) struct LiquidPoints {
     pub deepest: f64,
 }
 
+/// Depth of `p` inside the liquid: its distance to the walls (`sdf`, the
+/// fluid region's signed distance there), the free surface at `level` and
+/// the faces of the liquid region, if any (m; negative outside).
+fn depth_inside(sdf: f64, p: &[f64; 3], level: f64, region: Option<Aabb>) -> f64 {
+    let mut d = (-sdf).min(level - p[2]);
+    if let Some(r) = region {
+        for (k, pk) in p.iter().enumerate() {
+            d = d.min(pk - r.min[k]).min(r.max[k] - pk);
+        }
+    }
+    d
+}
+
 /// A stage of [`crate::seed`]: the lattice of spacing `dr` over the tank,
 /// first point at `min + dr/2`, and its points at least `WALL_MARGIN dr`
 /// inside the fluid region ([`WALL_MARGIN`]), below the level and inside
@@ -366,13 +379,7 @@ pub(crate) fn fill_liquid(
         let target = (fill_level.volume / dr.powi(3)).round().max(1.0) as usize;
         if f.points.len() > target {
             let inside = |p: &[f64; 3]| {
-                let mut d = (-sdf.signed_distance(*p)).min(fill_level.level - p[2]);
-                if let Some(r) = liquid.region {
-                    for (k, pk) in p.iter().enumerate() {
-                        d = d.min(pk - r.min[k]).min(r.max[k] - pk);
-                    }
-                }
-                d
+                depth_inside(sdf.signed_distance(*p), p, fill_level.level, liquid.region)
             };
             // Depths in steps of 1e-6 dr, ties (a shell of points at one
             // depth, of which only some are kept) broken by a hash of the
@@ -401,15 +408,7 @@ pub(crate) fn fill_liquid(
         .points
         .iter()
         .zip(&walls)
-        .map(|(p, w)| {
-            let mut d = (-w).min(fill_level.level - p[2]);
-            if let Some(r) = liquid.region {
-                for (k, pk) in p.iter().enumerate() {
-                    d = d.min(pk - r.min[k]).min(r.max[k] - pk);
-                }
-            }
-            d
-        })
+        .map(|(p, &w)| depth_inside(w, p, fill_level.level, liquid.region))
         .fold(f64::NEG_INFINITY, f64::max);
     Ok(LiquidPoints {
         lattice,
